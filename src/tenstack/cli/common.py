@@ -1,0 +1,134 @@
+"""Options and output shared by every command: the design, JSON, tables."""
+
+from __future__ import annotations
+
+import functools
+import inspect
+import math
+from collections.abc import Callable
+from pathlib import Path
+from typing import Annotated, Any, TypeVar
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from tenstack.energy import Springs
+from tenstack.formats import Design, load_design, to_json
+from tenstack.segment import Segment
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+# Tables are meant to be read whole: never wrap them at 80 columns in a pipe.
+console = Console(highlight=False, width=None if Console().is_terminal else 160)
+
+
+def _opt(help_: str) -> Any:
+    return typer.Option(help=help_, show_default=False)
+
+
+#: The design options every command takes: name -> (annotation, help).
+DESIGN_OPTIONS: dict[str, tuple[Any, str]] = {
+    "h1": (float | None, "spine link a0b0"),
+    "h2": (float | None, "spine link b0c0"),
+    "h3": (float | None, "spine link c0d0"),
+    "l1": (float | None, "base plate half-width"),
+    "l2": (float | None, "moving plate half-width"),
+    "design": (Path | None, "TOML design file (flags given as well override it)"),
+}
+SPRING_OPTIONS: dict[str, tuple[Any, str]] = {
+    "k1": (float | None, "stiffness of spring 1 (default 1)"),
+    "k2": (float | None, "stiffness of spring 2 (default 1)"),
+    "free_length_ratio": (float | None, "free length / home length (default 0.4)"),
+    "free_length": (float | None, "free length l0 itself"),
+}
+
+
+def _with_options(options: dict[str, tuple[Any, str]], build: Callable[..., Any],
+                  target: str) -> Callable[[F], F]:
+    """Decorator: add ``options`` to a command; pass ``build(**values)`` as ``target``."""
+
+    def decorate(func: F) -> F:
+        sig = inspect.signature(func)
+        extra = [inspect.Parameter(n, inspect.Parameter.KEYWORD_ONLY, default=None,
+                                   annotation=Annotated[ann, _opt(h)])
+                 for n, (ann, h) in options.items()]
+        params = [p for p in sig.parameters.values() if p.name != target] + extra
+
+        @functools.wraps(func)
+        def wrapper(*args: Any, **kwargs: Any) -> Any:
+            kwargs[target] = build(**{n: kwargs.pop(n) for n in options})
+            return func(*args, **kwargs)
+
+        wrapper.__signature__ = sig.replace(parameters=params)  # type: ignore[attr-defined]
+        wrapper.__annotations__ = {p.name: p.annotation for p in params}
+        return wrapper  # type: ignore[return-value]
+
+    return decorate
+
+
+def build_design(h1: float | None, h2: float | None, h3: float | None, l1: float | None,
+                 l2: float | None, design: Path | None) -> Design:
+    """The design from ``--design FILE`` and/or the flags (flags win)."""
+    base = load_design(design) if design is not None else None
+    given = {"h1": h1, "h2": h2, "h3": h3, "l1": l1, "l2": l2}
+    values = {}
+    for name, v in given.items():
+        if v is None:
+            if base is None:
+                raise typer.BadParameter(f"missing --{name} (or give --design FILE)")
+            v = getattr(base.segment, name)
+        values[name] = v
+    segment = Segment(**values)
+    if base is None:
+        return Design(segment)
+    return Design(segment, base.springs, base.extra)
+
+
+def with_design(func: F) -> F:
+    """Add the design options; the command receives ``design: Design``."""
+    return _with_options(DESIGN_OPTIONS, build_design, "design_")(func)
+
+
+def build_springs(k1: float | None, k2: float | None, free_length_ratio: float | None,
+                  free_length: float | None) -> dict[str, Any]:
+    """Spring flags as overrides for the design file's [springs]."""
+    if free_length is not None and free_length_ratio is not None:
+        raise typer.BadParameter("give --free-length-ratio or --free-length, not both")
+    return {"k1": k1, "k2": k2, "free_length_ratio": free_length_ratio,
+            "free_length": free_length}
+
+
+def with_springs(func: F) -> F:
+    """Add the spring options; the command receives ``springs_: dict`` of overrides."""
+    return _with_options(SPRING_OPTIONS, build_springs, "springs_")(func)
+
+
+def springs_for(design: Design, overrides: dict[str, Any]) -> Springs:
+    """The design's springs with the command-line overrides applied."""
+    base = design.springs
+    k1 = overrides["k1"] if overrides["k1"] is not None else base.k1
+    k2 = overrides["k2"] if overrides["k2"] is not None else base.k2
+    if overrides["free_length"] is not None:
+        return Springs(k1, k2, free_length=overrides["free_length"])
+    if overrides["free_length_ratio"] is not None:
+        return Springs(k1, k2, free_length_ratio=overrides["free_length_ratio"])
+    return Springs(k1, k2, base.free_length_ratio, base.free_length)
+
+
+def emit_json(obj: Any) -> None:
+    typer.echo(to_json(obj), nl=False)
+
+
+def angle_cells(alpha: float) -> tuple[str, str]:
+    """An angle for people: radians and degrees."""
+    return f"{alpha:.15g}", f"{math.degrees(alpha):.10g}"
+
+
+def table(title: str, columns: list[str], rows: list[list[str]]) -> None:
+    t = Table(title=title, title_justify="left")
+    for c in columns:
+        t.add_column(c, justify="right" if c not in ("name", "point", "quantity") else "left")
+    for r in rows:
+        t.add_row(*r)
+    console.print(t)

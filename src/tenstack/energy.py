@@ -1,0 +1,250 @@
+"""Spring energy and stability of one segment (paper, section 4).
+
+Two springs of stiffness k1, k2 act along a1d1 and a2d2 with free length l0,
+by default 40 % of the home length (the paper's choice). Eq. (9):
+
+    E(alpha) = 1/2 (k1 (rho1 - l0)^2 + k2 (rho2 - l0)^2).
+
+Written with g_i = rho_i^2 (a trigonometric polynomial, see
+:mod:`tenstack.segment`), E = 1/2 sum k_i (g_i - 2 l0 sqrt(g_i) + l0^2), so
+
+    E'  = 1/2 sum k_i g_i' (1 - l0 / rho_i),
+    E'' = 1/2 sum k_i [g_i'' (1 - l0 / rho_i) + l0 g_i'^2 / (2 rho_i^3)],
+
+and the paper's total energy E_t = int_{-a_s}^{a_s} E d alpha has the closed
+part int g_i = 2 a K + 2 P sin a + R sin 2a; only int rho needs quadrature.
+Inside (-alpha_sing, alpha_sing) neither g_i has a critical point (those are
+the singular angles), so rho_i is monotone there and any kink-like minimum of
+rho sits at an end of the interval; adaptive Gauss-Kronrod (QUADPACK) with
+extrapolation handles it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy import integrate, optimize
+
+from tenstack.segment import Segment, home_length, loop_coefficients, rho, rho_squared
+from tenstack.singularity import singularities
+
+#: The paper's free-length ratio: l0 = 40 % of the home length.
+PAPER_FREE_LENGTH_RATIO = 0.4
+
+HomeStability = Literal["stable", "unstable", "neutral"]
+
+
+@dataclass(frozen=True)
+class Springs:
+    """Spring stiffnesses and free length, validated when made.
+
+    Give ``free_length`` (l0 directly) or ``free_length_ratio`` r, with
+    l0 = r * home length; r defaults to the paper's 0.4 and must lie in [0, 1]
+    (a tension spring no longer than the cable at home).
+    """
+
+    k1: float = 1.0
+    k2: float = 1.0
+    free_length_ratio: float | None = PAPER_FREE_LENGTH_RATIO
+    free_length: float | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("k1", "k2"):
+            v = _number(name, getattr(self, name))
+            if v < 0:
+                raise ValueError(f"{name} must be finite and >= 0, got {v!r}")
+            object.__setattr__(self, name, v)
+        if self.free_length is not None:
+            v = _number("free_length", self.free_length)
+            if v < 0:
+                raise ValueError(f"free_length must be finite and >= 0, got {v!r}")
+            object.__setattr__(self, "free_length", v)
+            object.__setattr__(self, "free_length_ratio", None)
+        elif self.free_length_ratio is not None:
+            r = _number("free_length_ratio", self.free_length_ratio)
+            if not 0 <= r <= 1:
+                raise ValueError(f"free_length_ratio must lie in [0, 1], got {r!r}")
+            object.__setattr__(self, "free_length_ratio", r)
+        else:
+            raise ValueError("give free_length or free_length_ratio")
+
+    def l0(self, segment: Segment) -> float:
+        """The free length for this segment."""
+        if self.free_length is not None:
+            return self.free_length
+        assert self.free_length_ratio is not None
+        return self.free_length_ratio * segment.home_length
+
+
+def _number(name: str, value: object) -> float:
+    try:
+        v = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return v
+
+
+def energy(segment: Segment, springs: Springs, alpha: ArrayLike, order: int = 0,
+           l0: float | None = None) -> NDArray[np.float64]:
+    """E(alpha) (eq. 9) or its first or second derivative, in closed form."""
+    l0 = springs.l0(segment) if l0 is None else l0
+    total = np.zeros(np.shape(alpha))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for k, loop in ((springs.k1, 1), (springs.k2, 2)):
+            r = rho(*segment.params, alpha, loop)
+            if order == 0:
+                total = total + 0.5 * k * (r - l0) ** 2
+                continue
+            g1 = rho_squared(*segment.params, alpha, loop, order=1)
+            if order == 1:
+                total = total + 0.5 * k * g1 * (1 - l0 / r)
+            elif order == 2:
+                g2 = rho_squared(*segment.params, alpha, loop, order=2)
+                total = total + 0.5 * k * (g2 * (1 - l0 / r) + l0 * g1**2 / (2 * r**3))
+            else:
+                raise ValueError("order must be 0, 1 or 2")
+    return total
+
+
+def integral_rho_squared(segment: Segment, a: float, loop: int = 1) -> float:
+    """int_{-a}^{a} rho_loop^2 d alpha, closed form (the sine terms are odd)."""
+    K, P, _Q, R, _S = loop_coefficients(*segment.params, loop=loop)
+    return float(2 * a * K + 2 * P * math.sin(a) + R * math.sin(2 * a))
+
+
+def integral_rho(segment: Segment, a: float) -> float:
+    """int_{-a}^{a} rho_1 d alpha (= the same for rho_2), adaptive quadrature."""
+    if a == 0:
+        return 0.0
+    h = segment.params
+    value, _err = integrate.quad(lambda x: float(rho(*h, x)), -a, a,
+                                 epsabs=0.0, epsrel=2e-14, limit=400)
+    return float(value)
+
+
+def total_energy(segment: Segment, springs: Springs, alpha_sing: float | None = None) -> float:
+    """E_t = int_{-alpha_sing}^{alpha_sing} E d alpha (section 4)."""
+    a = singularities(segment).alpha_sing if alpha_sing is None else alpha_sing
+    l0 = springs.l0(segment)
+    irho = integral_rho(segment, a) if l0 != 0 else 0.0
+    total = 0.0
+    for k, loop in ((springs.k1, 1), (springs.k2, 2)):
+        total += 0.5 * k * (integral_rho_squared(segment, a, loop) - 2 * l0 * irho
+                            + 2 * a * l0 * l0)
+    return total
+
+
+def _scale(segment: Segment, springs: Springs) -> float:
+    size = sum(segment.params)
+    return (springs.k1 + springs.k2) * size * size
+
+
+def home_stability(segment: Segment, springs: Springs) -> tuple[HomeStability, float]:
+    """Classify alpha = 0 by the sign of E''(0) (second-order test).
+
+    'neutral' means |E''(0)| is within rounding (1e-12 of k size^2) of zero:
+    the second-order test cannot decide and higher orders are not examined.
+    """
+    d2 = float(energy(segment, springs, 0.0, order=2))
+    tol = 1e-12 * _scale(segment, springs)
+    if d2 > tol:
+        return "stable", d2
+    if d2 < -tol:
+        return "unstable", d2
+    return "neutral", d2
+
+
+def rises_to_singularity(segment: Segment, springs: Springs, alpha_sing: float,
+                         samples: int = 512) -> bool:
+    """Does E rise strictly from alpha = 0 to +alpha_sing and to -alpha_sing?
+
+    Checks sign(alpha) E'(alpha) > 0 on a dense grid of each half-interval,
+    then refines the smallest value of E'(alpha)/alpha with a bounded local
+    minimisation, so a dip narrower than the grid is still found near its
+    sampled neighbourhood. Not a proof; the tests compare it with brute force.
+    """
+    if alpha_sing <= 0:
+        return False
+    for sign in (1.0, -1.0):
+        x = sign * alpha_sing * (np.arange(1, samples + 1) / samples)
+        slope = sign * energy(segment, springs, x, order=1) / np.abs(x)
+        if not np.all(slope > 0):
+            return False
+        i = int(np.argmin(slope))
+        lo = abs(x[max(i - 1, 0)]) if i > 0 else 0.0
+        hi = abs(x[min(i + 1, samples - 1)])
+        if hi > lo:
+            res = optimize.minimize_scalar(
+                lambda u, s=sign: float(s * energy(segment, springs, s * u, order=1)) / u,
+                bounds=(max(lo, 1e-300), hi), method="bounded",
+                options={"xatol": 1e-12 * alpha_sing})
+            if res.fun <= 0:
+                return False
+    return True
+
+
+@dataclass(frozen=True)
+class EnergyReport:
+    """Stability of one segment (section 4). Angles in radians.
+
+    ``E_sing`` is E(+alpha_sing), ``E_sing_minus`` is E(-alpha_sing) (equal
+    when k1 = k2). ``home_is_equilibrium`` is False when E'(0) != 0, which
+    happens only for k1 != k2: the classification of ``home`` is then that of
+    the curvature alone.
+    """
+
+    alpha_sing: float
+    home: HomeStability
+    stable_up_to_singularity: bool
+    E_home: float
+    E_sing: float
+    E_sing_minus: float
+    total_energy: float
+    free_length: float
+    E_second_derivative_home: float
+    home_is_equilibrium: bool
+
+    def to_dict(self) -> dict[str, object]:
+        return dict(self.__dict__)
+
+
+def energy_report(segment: Segment, springs: Springs | None = None) -> EnergyReport:
+    """Everything the paper asks of a segment's energy, in one call."""
+    springs = Springs() if springs is None else springs
+    a = singularities(segment).alpha_sing
+    home, d2 = home_stability(segment, springs)
+    d1 = float(energy(segment, springs, 0.0, order=1))
+    ends = energy(segment, springs, np.array([0.0, a, -a]))
+    return EnergyReport(
+        alpha_sing=a,
+        home=home,
+        stable_up_to_singularity=rises_to_singularity(segment, springs, a),
+        E_home=float(ends[0]),
+        E_sing=float(ends[1]),
+        E_sing_minus=float(ends[2]),
+        total_energy=total_energy(segment, springs, a),
+        free_length=springs.l0(segment),
+        E_second_derivative_home=d2,
+        home_is_equilibrium=abs(d1) <= 1e-12 * _scale(segment, springs),
+    )
+
+
+__all__ = [
+    "PAPER_FREE_LENGTH_RATIO",
+    "EnergyReport",
+    "Springs",
+    "energy",
+    "energy_report",
+    "home_length",
+    "home_stability",
+    "integral_rho",
+    "integral_rho_squared",
+    "rises_to_singularity",
+    "total_energy",
+]

@@ -1,0 +1,167 @@
+"""File formats: the TOML design file, JSON results, atomic writes.
+
+A design file describes one segment, optionally its springs, and optionally
+a stack built from it. Every command that takes a design reads this format::
+
+    [segment]
+    h1 = 1.0
+    h2 = 1.0
+    h3 = 1.0
+    l1 = 1.0
+    l2 = 0.5          # or: lambda = 0.5  (taper ratio, l2 = lambda * l1)
+
+    [springs]         # optional; these are the defaults
+    k1 = 1.0
+    k2 = 1.0
+    free_length_ratio = 0.4   # or: free_length = 0.3 (absolute l0)
+
+    [stack]           # optional; read by the stack commands
+    segments = 3
+
+Lengths are in any consistent unit; angles are radians. Unknown tables or
+keys are errors, so a typo never passes silently.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from tenstack.energy import Springs
+from tenstack.segment import Segment
+
+
+class DesignFileError(ValueError):
+    """A design file that is missing, unreadable or malformed."""
+
+
+@dataclass(frozen=True)
+class Design:
+    """What a design file holds: a segment, its springs, and any further tables."""
+
+    segment: Segment
+    springs: Springs = field(default_factory=Springs)
+    extra: Mapping[str, Any] = field(default_factory=dict)
+
+
+_SEGMENT_KEYS = {"h1", "h2", "h3", "l1", "l2", "lambda"}
+_SPRING_KEYS = {"k1", "k2", "free_length_ratio", "free_length"}
+#: Tables other modules read (validated there); known so that typos are caught.
+EXTRA_TABLES = {"stack"}
+
+
+def _number(where: str, key: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise DesignFileError(f"{where}: {key} must be a number, got {value!r}")
+    return float(value)
+
+
+def parse_design(data: Mapping[str, Any], source: str = "design") -> Design:
+    """Validate a parsed TOML mapping and build the :class:`Design`."""
+    unknown = set(data) - {"segment", "springs"} - EXTRA_TABLES
+    if unknown:
+        raise DesignFileError(f"{source}: unknown table [{sorted(unknown)[0]}]")
+    seg = data.get("segment")
+    if not isinstance(seg, Mapping):
+        raise DesignFileError(f"{source}: missing table [segment]")
+    bad = set(seg) - _SEGMENT_KEYS
+    if bad:
+        raise DesignFileError(f"{source}: unknown key segment.{sorted(bad)[0]}")
+    values = {k: _number(f"{source} [segment]", k, v) for k, v in seg.items()}
+    if "l2" in values and "lambda" in values:
+        raise DesignFileError(f"{source}: give segment.l2 or segment.lambda, not both")
+    if "lambda" in values:
+        lam = values.pop("lambda")
+        if not (math.isfinite(lam) and 0 < lam):
+            raise DesignFileError(f"{source}: lambda must be finite and > 0, got {lam!r}")
+        if "l1" in values:
+            values["l2"] = lam * values["l1"]
+    for k in ("h1", "h2", "h3", "l1", "l2"):
+        if k not in values:
+            raise DesignFileError(f"{source}: missing key segment.{k}")
+    try:
+        segment = Segment(**values)
+        springs = Springs(**_springs_args(data.get("springs", {}), source))
+    except DesignFileError:
+        raise
+    except ValueError as exc:
+        raise DesignFileError(f"{source}: {exc}") from None
+    extra = {k: data[k] for k in EXTRA_TABLES if k in data}
+    return Design(segment, springs, extra)
+
+
+def _springs_args(table: Any, source: str) -> dict[str, float]:
+    if not isinstance(table, Mapping):
+        raise DesignFileError(f"{source}: [springs] must be a table")
+    bad = set(table) - _SPRING_KEYS
+    if bad:
+        raise DesignFileError(f"{source}: unknown key springs.{sorted(bad)[0]}")
+    if "free_length" in table and "free_length_ratio" in table:
+        raise DesignFileError(f"{source}: give springs.free_length or "
+                              "springs.free_length_ratio, not both")
+    return {k: _number(f"{source} [springs]", k, v) for k, v in table.items()}
+
+
+def load_design(path: str | os.PathLike[str]) -> Design:
+    """Read a design file; every problem raises :class:`DesignFileError`."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise DesignFileError(f"design file not found: {p}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise DesignFileError(f"cannot read design file {p}: {exc}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise DesignFileError(f"{p}: malformed TOML: {exc}") from None
+    return parse_design(data, str(p))
+
+
+def dump_design(design: Design) -> str:
+    """The design as TOML text; :func:`load_design` reads it back unchanged."""
+    s, k = design.segment, design.springs
+    lines = ["[segment]"] + [f"{n} = {getattr(s, n)!r}" for n in ("h1", "h2", "h3", "l1", "l2")]
+    lines += ["", "[springs]", f"k1 = {k.k1!r}", f"k2 = {k.k2!r}"]
+    if k.free_length is not None:
+        lines.append(f"free_length = {k.free_length!r}")
+    else:
+        lines.append(f"free_length_ratio = {k.free_length_ratio!r}")
+    for table, values in design.extra.items():
+        lines += ["", f"[{table}]"]
+        lines += [f"{key} = {json.dumps(v)}" for key, v in values.items()]
+    return "\n".join(lines) + "\n"
+
+
+def atomic_write(path: str | os.PathLike[str], data: str | bytes) -> Path:
+    """Write ``data`` to ``path`` through a temporary file and a rename.
+
+    Readers see the old file or the new one, never a part; on any error the
+    temporary file is removed and ``path`` is left as it was.
+    """
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    payload = data.encode("utf-8") if isinstance(data, str) else data
+    if not isinstance(payload, bytes):
+        raise TypeError(f"atomic_write takes str or bytes, not {type(data).__name__}")
+    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(payload)
+        os.replace(tmp, p)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return p
+
+
+def to_json(obj: Any) -> str:
+    """Stable JSON: sorted keys, no NaN (a NaN would be a bug: raise)."""
+    return json.dumps(obj, indent=2, sort_keys=True, allow_nan=False) + "\n"

@@ -1,0 +1,259 @@
+"""One segment of the stack: geometry and kinematics (paper, section 2).
+
+A segment has a base plate of half-width ``l1`` (points a1, a2), a spine of
+three links ``h1`` (a0b0), ``h2`` (b0c0), ``h3`` (c0d0) whose two revolute joints
+turn by the same angle alpha, and a moving plate of half-width ``l2`` (d1, d2)
+that therefore turns by 2*alpha. Cables/springs run along a1d1 (loop 1) and
+a2d2 (loop 2).
+
+The functional core works on plain numbers or numpy arrays (broadcasting):
+:func:`points`, :func:`rho_squared_coefficients`, :func:`rho`, :func:`drho`.
+:class:`Segment` is a small frozen object over it.
+
+Everything about the cable lengths follows from one fact, checked symbolically
+in the tests against eqs. (6)-(7): rho1^2 is a trigonometric polynomial of
+degree 2 in alpha (the degree-3 terms of eq. (7) cancel),
+
+    rho1^2 = K + P cos a + Q sin a + R cos 2a + S sin 2a,
+
+and, since the mechanism is symmetric about the spine, rho2(alpha) = rho1(-alpha).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from tenstack import rootfinding
+
+FloatArray = NDArray[np.float64]
+
+#: Names of the design parameters, in the order every function takes them.
+PARAMETERS = ("h1", "h2", "h3", "l1", "l2")
+
+#: Names of the points of eqs. (2)-(5).
+POINTS = ("a0", "a1", "a2", "b0", "c0", "d0", "d1", "d2")
+
+
+def check_design(h1: Any, h2: Any, h3: Any, l1: Any, l2: Any) -> None:
+    """Raise ``ValueError`` naming the first invalid parameter.
+
+    Every value must be finite; the spine links ``h1, h2, h3`` are >= 0 and the
+    plate half-widths ``l1, l2`` are > 0. Works on scalars and arrays (for an
+    array the message names the first offending element).
+    """
+    for name, value in zip(PARAMETERS, (h1, h2, h3, l1, l2), strict=True):
+        arr = np.asarray(value, dtype=float)
+        positive = name.startswith("l")
+        bad = ~np.isfinite(arr) | ((arr <= 0) if positive else (arr < 0))
+        if np.any(bad):
+            first = arr[bad].flat[0] if arr.ndim else float(arr)
+            need = "finite and > 0" if positive else "finite and >= 0"
+            raise ValueError(f"{name} must be {need}, got {first!r}")
+
+
+def rho_squared_coefficients(
+    h1: Any, h2: Any, h3: Any, l1: Any, l2: Any
+) -> tuple[Any, Any, Any, Any, Any]:
+    """Coefficients (K, P, Q, R, S) of rho1^2 as a trigonometric polynomial.
+
+    rho1^2 = K + P cos(a) + Q sin(a) + R cos(2a) + S sin(2a)   (eq. 7 expanded)
+
+    Plain arithmetic only, so it serves floats, numpy arrays, ``Fraction`` (the
+    certified path) and sympy symbols (the tests) alike.
+    """
+    K = h1 * h1 + h2 * h2 + h3 * h3 + l1 * l1 + l2 * l2
+    P = 2 * h2 * (h1 + h3)
+    Q = -2 * h2 * (l1 + l2)
+    R = 2 * (h1 * h3 - l1 * l2)
+    S = -2 * (h3 * l1 + h1 * l2)
+    return K, P, Q, R, S
+
+
+def loop_coefficients(
+    h1: Any, h2: Any, h3: Any, l1: Any, l2: Any, *, loop: int
+) -> tuple[Any, Any, Any, Any, Any]:
+    """(K, P, Q, R, S) of rho_loop^2; loop 2 is loop 1 mirrored (alpha -> -alpha)."""
+    K, P, Q, R, S = rho_squared_coefficients(h1, h2, h3, l1, l2)
+    if loop == 1:
+        return K, P, Q, R, S
+    if loop == 2:
+        return K, P, -Q, R, -S
+    raise ValueError(f"loop must be 1 or 2, got {loop!r}")
+
+
+def _trig(coeffs: tuple[Any, ...], alpha: Any, order: int) -> Any:
+    """The order-th alpha-derivative of K + P cos a + Q sin a + R cos 2a + S sin 2a."""
+    K, P, Q, R, S = coeffs
+    c1, s1 = np.cos(alpha), np.sin(alpha)
+    c2, s2 = np.cos(2 * alpha), np.sin(2 * alpha)
+    if order == 0:
+        return K + P * c1 + Q * s1 + R * c2 + S * s2
+    if order == 1:
+        return -P * s1 + Q * c1 - 2 * R * s2 + 2 * S * c2
+    if order == 2:
+        return -P * c1 - Q * s1 - 4 * R * c2 - 4 * S * s2
+    raise ValueError("order must be 0, 1 or 2")
+
+
+def rho_squared(h1: Any, h2: Any, h3: Any, l1: Any, l2: Any, alpha: Any, loop: int = 1,
+                order: int = 0) -> FloatArray:
+    """rho_loop^2 (order 0) or its first/second alpha-derivative (eqs. 7, 10)."""
+    return np.asarray(_trig(loop_coefficients(h1, h2, h3, l1, l2, loop=loop), alpha, order))
+
+
+def _platform(h1: Any, h2: Any, h3: Any, alpha: Any) -> tuple[Any, Any, Any, Any]:
+    """d0 = (xd, yd) and (cos 2a, sin 2a), the moving plate's direction (eq. 3)."""
+    s1, c1, s2, c2 = np.sin(alpha), np.cos(alpha), np.sin(2 * alpha), np.cos(2 * alpha)
+    return -h2 * s1 - h3 * s2, h1 + h2 * c1 + h3 * c2, c2, s2
+
+
+def rho(h1: Any, h2: Any, h3: Any, l1: Any, l2: Any, alpha: Any, loop: int = 1) -> FloatArray:
+    """Cable length rho_loop(alpha) = ||a_i - d_i|| (eq. 6), broadcasting.
+
+    Computed from the points, not as sqrt(rho^2): where the cable length is
+    near zero the square root would turn the rounding of rho^2 (about 1e-16)
+    into an error of 1e-8.
+    """
+    if loop not in (1, 2):
+        raise ValueError(f"loop must be 1 or 2, got {loop!r}")
+    # loop 2 is loop 1 mirrored: rho2(alpha) = rho1(-alpha)
+    xd, yd, c2, s2 = _platform(h1, h2, h3, alpha if loop == 1 else -np.asarray(alpha))
+    return np.asarray(np.hypot(xd - l2 * c2 + l1, yd - l2 * s2))
+
+
+def drho(h1: Any, h2: Any, h3: Any, l1: Any, l2: Any, alpha: Any, loop: int = 1) -> FloatArray:
+    """d rho_loop / d alpha = (d rho^2/d alpha) / (2 rho); infinite where rho = 0."""
+    g1 = rho_squared(h1, h2, h3, l1, l2, alpha, loop, order=1)
+    r = rho(h1, h2, h3, l1, l2, alpha, loop)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.asarray(g1 / (2 * r))
+
+
+def home_length(h1: Any, h2: Any, h3: Any, l1: Any, l2: Any) -> Any:
+    """rho1 = rho2 at the home pose alpha = 0: sqrt((l1-l2)^2 + (h1+h2+h3)^2)."""
+    return np.hypot(l1 - l2, h1 + h2 + h3)
+
+
+def points(h1: Any, h2: Any, h3: Any, l1: Any, l2: Any, alpha: Any) -> dict[str, FloatArray]:
+    """Every named point of the segment for the joint angle alpha (eqs. 2-5).
+
+    Returns a dict name -> array of shape ``broadcast_shape + (2,)``.
+    The moving plate d1d2 is centred on d0 and turned by 2*alpha.
+    """
+    h1, h2, h3, l1, l2, a = np.broadcast_arrays(*(np.asarray(v, float)
+                                                  for v in (h1, h2, h3, l1, l2, alpha)))
+    zero = np.zeros_like(a)
+    xd, yd, c2, s2 = _platform(h1, h2, h3, a)           # eq. (3), d0
+    pts = {
+        "a0": (zero, zero),
+        "a1": (-l1, zero),                              # eq. (2)
+        "a2": (l1, zero),
+        "b0": (zero, h1),
+        "c0": (-h2 * np.sin(a), h1 + h2 * np.cos(a)),
+        "d0": (xd, yd),
+        "d1": (xd - l2 * c2, yd - l2 * s2),             # eq. (4)
+        "d2": (xd + l2 * c2, yd + l2 * s2),             # eq. (5)
+    }
+    return {k: np.stack(np.broadcast_arrays(x, y), axis=-1) for k, (x, y) in pts.items()}
+
+
+@dataclass(frozen=True)
+class DirectSolution:
+    """One pose alpha that gives the requested cable length.
+
+    ``multiplicity`` is the exact multiplicity of the root for the given
+    (rational) input; ``singular`` is True when the pose is a double solution,
+    i.e. d(rho^2)/d alpha vanishes there: the pose is a singularity of that loop.
+    ``interval`` is a certified enclosure of alpha.
+    """
+
+    alpha: float
+    multiplicity: int
+    singular: bool
+    interval: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Segment:
+    """An immutable segment design (h1, h2, h3, l1, l2), validated when made.
+
+    The methods are thin wrappers over the module's functions; they take
+    alpha as a scalar or a numpy array.
+    """
+
+    h1: float
+    h2: float
+    h3: float
+    l1: float
+    l2: float
+
+    def __post_init__(self) -> None:
+        values = []
+        for name in PARAMETERS:
+            raw = getattr(self, name)
+            try:
+                values.append(float(raw))
+            except (TypeError, ValueError):
+                raise ValueError(f"{name} must be a number, got {raw!r}") from None
+        check_design(*values)
+        for name, v in zip(PARAMETERS, values, strict=True):
+            object.__setattr__(self, name, v)
+
+    @property
+    def params(self) -> tuple[float, float, float, float, float]:
+        """(h1, h2, h3, l1, l2)."""
+        return (self.h1, self.h2, self.h3, self.l1, self.l2)
+
+    @property
+    def taper(self) -> float:
+        """lambda = l2 / l1 (section 5)."""
+        return self.l2 / self.l1
+
+    def scaled(self, factor: float) -> Segment:
+        """The same design with every length multiplied by ``factor``."""
+        return Segment(*(factor * v for v in self.params))
+
+    def points(self, alpha: ArrayLike) -> dict[str, FloatArray]:
+        """Named points for alpha (eqs. 2-5)."""
+        return points(*self.params, alpha)
+
+    def rho(self, alpha: ArrayLike, loop: int = 1) -> FloatArray:
+        """Cable length rho_loop(alpha) (eqs. 6-8)."""
+        return rho(*self.params, alpha, loop)
+
+    def drho(self, alpha: ArrayLike, loop: int = 1) -> FloatArray:
+        """d rho_loop / d alpha."""
+        return drho(*self.params, alpha, loop)
+
+    def rho_squared(self, alpha: ArrayLike, loop: int = 1, order: int = 0) -> FloatArray:
+        """rho_loop^2 or its alpha-derivatives; order 1 is eq. (10) for loop 1."""
+        return rho_squared(*self.params, alpha, loop, order)
+
+    @property
+    def home_length(self) -> float:
+        """Cable length at the home pose (both loops)."""
+        return float(home_length(*self.params))
+
+    def direct(self, length: float, loop: int = 1) -> list[DirectSolution]:
+        """Every alpha in (-pi, pi] with rho_loop(alpha) = length (direct kinematics).
+
+        rho^2 - length^2 is a trigonometric polynomial of degree 2, a quartic
+        in tan(alpha/2); its real roots are isolated exactly on the rational
+        value of the inputs. An empty list means the length is unreachable.
+        """
+        try:
+            length = float(length)
+        except (TypeError, ValueError):
+            raise ValueError(f"cable length must be a number, got {length!r}") from None
+        if not math.isfinite(length) or length < 0:
+            raise ValueError(f"cable length must be finite and >= 0, got {length!r}")
+        K, P, Q, R, S = loop_coefficients(*rootfinding.exact(self.params), loop=loop)
+        L = rootfinding.exact((length,))[0]
+        roots = rootfinding.circle_roots((K - L * L, P, Q, R, S))
+        return [DirectSolution(r.midpoint, r.multiplicity, r.multiplicity >= 2, r.bounds)
+                for r in roots]

@@ -1,0 +1,130 @@
+"""Energy and stability (section 4): closed forms vs finite differences and quadrature."""
+
+import math
+
+import mpmath
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from strategies import designs
+from tenstack.energy import (
+    Springs,
+    energy,
+    energy_report,
+    rises_to_singularity,
+    total_energy,
+)
+from tenstack.segment import Segment
+from tenstack.singularity import singularities
+
+springs_st = st.builds(Springs, st.floats(0.1, 5), st.floats(0.1, 5), st.floats(0.0, 1.0))
+
+
+def test_paper_stable_example():
+    r = energy_report(Segment(0, 1, 0, 1, 1), Springs(1, 1))
+    assert r.home == "stable" and r.stable_up_to_singularity
+    assert r.alpha_sing == pytest.approx(math.pi / 6, abs=1e-15)
+    assert r.free_length == pytest.approx(0.4)
+    # at alpha_sing rho1 = 0 and rho2 = 2: E = (0.4^2 + 1.6^2) / 2
+    assert r.E_sing == pytest.approx(1.36, abs=1e-14)
+    assert r.E_home == pytest.approx(0.36, abs=1e-15)
+
+
+def test_paper_unstable_example():
+    r = energy_report(Segment(1, 1, 1, 1, 0.5), Springs(1, 1))
+    assert r.home == "unstable"
+    assert not r.stable_up_to_singularity
+    assert r.E_second_derivative_home < 0
+
+
+@given(designs(), springs_st, st.floats(-1.5, 1.5))
+def test_energy_derivatives_match_finite_differences(d, springs, alpha):
+    seg = Segment(*d)
+    if min(float(seg.rho(x, loop)) for x in (alpha - 1e-3, alpha, alpha + 1e-3)
+           for loop in (1, 2)) < 1e-2:
+        return  # E has a kink where a cable length is zero
+    h = 1e-5
+    for order in (1, 2):
+        fd = (energy(seg, springs, alpha + h, order - 1)
+              - energy(seg, springs, alpha - h, order - 1)) / (2 * h)
+        scale = (springs.k1 + springs.k2) * sum(d) ** 2
+        assert float(energy(seg, springs, alpha, order)) == pytest.approx(float(fd),
+                                                                          abs=1e-6 * scale)
+
+
+def _reference_total(seg, springs, a):
+    mpmath.mp.dps = 30
+    f = lambda x: mpmath.mpf(float(energy(seg, springs, float(x))))  # noqa: E731
+    return float(mpmath.quad(f, [-a, 0, a], method="tanh-sinh"))
+
+
+@given(designs(), springs_st)
+def test_total_energy_matches_direct_quadrature(d, springs):
+    seg = Segment(*d)
+    a = singularities(seg).alpha_sing
+    et = total_energy(seg, springs, a)
+    ref = _reference_total(seg, springs, a)
+    assert et == pytest.approx(ref, rel=1e-10, abs=1e-300)
+
+
+def test_total_energy_with_a_kink_at_the_end():
+    # the paper's stable example: rho1 = 0 exactly at alpha_sing
+    seg, springs = Segment(0, 1, 0, 1, 1), Springs()
+    a = singularities(seg).alpha_sing
+    assert total_energy(seg, springs, a) == pytest.approx(_reference_total(seg, springs, a),
+                                                          rel=1e-10)
+    # nearly so: rho1 has a sharp, nonzero minimum at the end of the interval
+    seg = Segment(0, 1, 1e-7, 1, 1)
+    a = singularities(seg).alpha_sing
+    assert total_energy(seg, springs, a) == pytest.approx(_reference_total(seg, springs, a),
+                                                          rel=1e-10)
+
+
+def _brute_rises(seg, springs, a, n=20001):
+    x = np.linspace(0, a, n)
+    e_pos = energy(seg, springs, x)
+    e_neg = energy(seg, springs, -x)
+    return bool(np.all(np.diff(e_pos) > 0) and np.all(np.diff(e_neg) > 0))
+
+
+def test_rises_to_singularity_agrees_with_brute_force():
+    rng = np.random.default_rng(5)
+    agree = 0
+    for _ in range(150):
+        lam = rng.uniform(0.05, 1)
+        l1 = rng.uniform(0.05, 4.5)
+        hh = rng.uniform(0, 1)
+        seg = Segment(hh, rng.uniform(0, 2), hh, l1, lam * l1)
+        springs = Springs(1, 1, rng.uniform(0, 1))
+        a = singularities(seg).alpha_sing
+        if a < 1e-3:
+            continue
+        assert rises_to_singularity(seg, springs, a) == _brute_rises(seg, springs, a)
+        agree += 1
+    assert agree > 100
+
+
+def test_unequal_springs_home_is_not_an_equilibrium():
+    r = energy_report(Segment(0.2, 1, 0.2, 1, 0.8), Springs(1, 2))
+    assert not r.home_is_equilibrium
+    assert r.E_sing != pytest.approx(r.E_sing_minus)
+    r = energy_report(Segment(0.2, 1, 0.2, 1, 0.8), Springs(2, 2))
+    assert r.home_is_equilibrium
+
+
+def test_free_length_given_directly_or_by_ratio():
+    seg = Segment(1, 1, 1, 1, 0.5)
+    assert Springs(free_length_ratio=0.5).l0(seg) == pytest.approx(0.5 * seg.home_length)
+    assert Springs(free_length=0.3).l0(seg) == 0.3
+
+
+@pytest.mark.parametrize("kwargs, word", [
+    ({"k1": -1}, "k1"), ({"k2": math.nan}, "k2"), ({"free_length_ratio": 1.5}, "free_length_ratio"),
+    ({"free_length_ratio": -0.1}, "free_length_ratio"), ({"free_length": -1.0}, "free_length"),
+    ({"k1": "x"}, "k1"), ({"free_length_ratio": None}, "free_length"),
+])
+def test_springs_validation(kwargs, word):
+    with pytest.raises(ValueError, match=word):
+        Springs(**kwargs)
