@@ -82,8 +82,3 @@ def use() -> Iterator[None]:
 
 def segment_color(i: int) -> str:
     return SEGMENT_COLORS[i % len(SEGMENT_COLORS)]
-
-
-def segment_name(i: int) -> str:
-    """A, B, C, ... as in the paper's Fig. 1."""
-    return chr(ord("A") + i) if i < 26 else f"S{i}"
