@@ -95,7 +95,8 @@ def draw_stack(ax: Axes, stack: Stack, alphas: Sequence[float] | FloatArray,
                      name=seg_names[i] if stack.n > 1 else None, labels=labels, alpha=alpha)
         if names and not labels:
             mid = 0.5 * (p["a0"] + p["d0"])
-            ax.annotate(seg_names[i], (float(mid[0]), float(mid[1])), xytext=(6, 0), textcoords="offset points",
+            ax.annotate(seg_names[i], (float(mid[0]), float(mid[1])), xytext=(6, 0),
+                        textcoords="offset points",
                         fontsize=style.FONT_SIZE, fontweight="bold",
                         color=style.SEGMENT_COLORS[i % len(style.SEGMENT_COLORS)], alpha=alpha)
     ax.set_aspect("equal")
