@@ -1,0 +1,328 @@
+"""Design spaces: parameter axes, links, and chunked iteration (paper, section 5).
+
+A design space is a regular grid over a few *axes* (each a bounded interval
+at some resolution, or one fixed value) plus *links* that define the remaining
+design parameters from them. The paper's set-up (section 5, eq. 13) is the
+default, :func:`paper_space`::
+
+    axes   h1 in [0, 1], h2 in [0, 2], l1 in (0, 4.5), lambda in [1/20, 1]
+    links  h3 = h1,  l2 = lambda * l1
+
+Designs are numbered 0 .. size-1 in C order over the axes (the last axis
+varies fastest). :func:`iter_chunks` walks them in that order in chunks of
+at most ``chunk_size`` designs, each :class:`Chunk` carrying its index, so a
+sweep can be cut into pieces, distributed, and resumed at any chunk index
+(:func:`chunk`, :func:`chunk_count`). Memory is O(chunk_size) whatever the
+size of the space. Everything is plain numpy; nothing is evaluated here.
+
+Open bounds (the paper's 0 < l1 < 4.5) are honoured by dropping the end point:
+an axis with ``open_lower`` and ``open_upper`` and ``num`` points takes the
+``num`` interior points of ``linspace(lower, upper, num + 2)``.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from tenstack.segment import PARAMETERS
+
+FloatArray = NDArray[np.float64]
+
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One axis of a grid: ``num`` points over [lower, upper] (or one fixed value).
+
+    ``open_lower``/``open_upper`` exclude that end point (see the module
+    docstring). A fixed axis has ``lower == upper`` and ``num == 1``.
+    """
+
+    name: str
+    lower: float
+    upper: float
+    num: int = 1
+    open_lower: bool = False
+    open_upper: bool = False
+
+    def __post_init__(self) -> None:
+        if not _NAME.match(self.name):
+            raise ValueError(f"axis name must be an identifier, got {self.name!r}")
+        lo, hi = float(self.lower), float(self.upper)
+        if not (np.isfinite(lo) and np.isfinite(hi)):
+            raise ValueError(f"axis {self.name}: bounds must be finite, got [{lo}, {hi}]")
+        if lo > hi:
+            raise ValueError(f"axis {self.name}: lower bound {lo} > upper bound {hi}")
+        if isinstance(self.num, bool) or int(self.num) != self.num or self.num < 1:
+            raise ValueError(f"axis {self.name}: resolution must be an integer >= 1, "
+                             f"got {self.num!r}")
+        if lo == hi and (self.num != 1 or self.open_lower or self.open_upper):
+            raise ValueError(f"axis {self.name}: a fixed value needs resolution 1 and "
+                             "closed bounds")
+        if lo < hi and self.num == 1 and not (self.open_lower or self.open_upper):
+            raise ValueError(f"axis {self.name}: resolution 1 over [{lo}, {hi}] is "
+                             "ambiguous; give a fixed value or more points")
+        object.__setattr__(self, "lower", lo)
+        object.__setattr__(self, "upper", hi)
+        object.__setattr__(self, "num", int(self.num))
+
+    @classmethod
+    def fixed(cls, name: str, value: float) -> Axis:
+        """An axis holding one value."""
+        return cls(name, value, value, 1)
+
+    @property
+    def is_fixed(self) -> bool:
+        return self.lower == self.upper
+
+    def values(self) -> FloatArray:
+        """The grid points, increasing."""
+        if self.is_fixed:
+            return np.array([self.lower])
+        extra = int(self.open_lower) + int(self.open_upper)
+        v = np.linspace(self.lower, self.upper, self.num + extra)
+        return v[int(self.open_lower): v.size - int(self.open_upper)]
+
+    def describe(self) -> str:
+        if self.is_fixed:
+            return f"{self.name} = {self.lower:g}"
+        lb = "(" if self.open_lower else "["
+        ub = ")" if self.open_upper else "]"
+        return f"{self.name} in {lb}{self.lower:g}, {self.upper:g}{ub} x {self.num}"
+
+
+@dataclass(frozen=True)
+class Link:
+    """``target = source`` or ``target = factor * source`` (names of axes or parameters).
+
+    Parsed from text by :meth:`parse`: ``"h3=h1"``, ``"l2=lambda*l1"``.
+    """
+
+    target: str
+    source: str
+    factor: str | None = None
+
+    @classmethod
+    def parse(cls, text: str) -> Link:
+        m = re.fullmatch(r"\s*(\w+)\s*=\s*(?:(\w+)\s*\*\s*)?(\w+)\s*", text)
+        if not m:
+            raise ValueError(f"link must read 'target=source' or 'target=factor*source', "
+                             f"got {text!r}")
+        target, factor, source = m.group(1), m.group(2), m.group(3)
+        return cls(target, source, factor)
+
+    def __str__(self) -> str:
+        return f"{self.target}={self.factor}*{self.source}" if self.factor else \
+            f"{self.target}={self.source}"
+
+
+@dataclass(frozen=True)
+class DesignSpace:
+    """A grid of designs: axes (iteration order, last fastest) and links.
+
+    Each design parameter h1, h2, h3, l1, l2 is defined exactly once, by an axis
+    of that name or by a link; other axes (such as ``lambda``) only feed links.
+    """
+
+    axes: tuple[Axis, ...]
+    links: tuple[Link, ...] = field(default=())
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "axes", tuple(self.axes))
+        object.__setattr__(self, "links", tuple(
+            Link.parse(x) if isinstance(x, str) else x for x in self.links))
+        names = [a.name for a in self.axes]
+        if len(set(names)) != len(names):
+            raise ValueError(f"duplicate axis in {names}")
+        defined = set(names)
+        for link in self._ordered_links():
+            for need in (link.source, link.factor):
+                if need is not None and need not in defined:
+                    raise ValueError(f"link {link}: {need} is not an axis or defined parameter")
+            if link.target in defined:
+                raise ValueError(f"link {link}: {link.target} is defined twice")
+            defined.add(link.target)
+        missing = [p for p in PARAMETERS if p not in defined]
+        if missing:
+            raise ValueError(f"design space does not define {', '.join(missing)}")
+        unused = defined - set(PARAMETERS) - {x for ln in self.links
+                                              for x in (ln.source, ln.factor) if x}
+        if unused:
+            raise ValueError(f"axis {sorted(unused)[0]} is not a design parameter and "
+                             "feeds no link")
+
+    def _ordered_links(self) -> list[Link]:
+        # Links may be given in any order; resolve them in dependency order
+        # (stable: among links that are ready, the given order is kept).
+        known = {a.name for a in self.axes}
+        todo, done = list(self.links), []
+        while todo:
+            for i, ln in enumerate(todo):
+                if ln.source in known and (ln.factor is None or ln.factor in known):
+                    done.append(todo.pop(i))
+                    known.add(ln.target)
+                    break
+            else:
+                return done + todo  # unresolved: __post_init__ names the culprit
+        return done
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Axis names, in iteration order."""
+        return tuple(a.name for a in self.axes)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return tuple(a.values().size for a in self.axes)
+
+    @property
+    def size(self) -> int:
+        return int(np.prod(self.shape, dtype=np.int64))
+
+    def axis(self, name: str) -> Axis:
+        for a in self.axes:
+            if a.name == name:
+                return a
+        raise KeyError(name)
+
+    def with_axis(self, axis: Axis) -> DesignSpace:
+        """The same space with the axis of that name replaced."""
+        if axis.name not in self.names:
+            raise ValueError(f"no axis {axis.name!r} in {self.names}")
+        return DesignSpace(tuple(axis if a.name == axis.name else a for a in self.axes),
+                           self.links)
+
+    def evaluate(self, axis_values: Mapping[str, FloatArray]) -> dict[str, FloatArray]:
+        """Design parameters (h1, h2, h3, l1, l2) from axis values (arrays, same shape)."""
+        env: dict[str, FloatArray] = {n: np.asarray(axis_values[n], dtype=np.float64)
+                                      for n in self.names}
+        for ln in self._ordered_links():
+            src = env[ln.source]
+            env[ln.target] = src * env[ln.factor] if ln.factor else src.copy()
+        return {p: env[p] for p in PARAMETERS}
+
+    def describe(self) -> str:
+        parts = [a.describe() for a in self.axes] + [str(ln) for ln in self.links]
+        return "; ".join(parts)
+
+    def to_dict(self) -> dict[str, object]:
+        """A JSON-ready description (radians/lengths as given)."""
+        return {
+            "axes": [{"name": a.name, "lower": a.lower, "upper": a.upper, "num": a.num,
+                      "open_lower": a.open_lower, "open_upper": a.open_upper}
+                     for a in self.axes],
+            "links": [str(ln) for ln in self.links],
+            "size": self.size,
+        }
+
+
+#: The paper's bounds (section 5, eq. 13): name -> (lower, upper, open_lower, open_upper).
+PAPER_BOUNDS: dict[str, tuple[float, float, bool, bool]] = {
+    "h1": (0.0, 1.0, False, False),
+    "h2": (0.0, 2.0, False, False),
+    "l1": (0.0, 4.5, True, True),
+    "lambda": (1 / 20, 1.0, False, False),
+}
+#: The paper's links (section 5): h3 = h1, l2 = lambda l1.
+PAPER_LINKS = ("h3=h1", "l2=lambda*l1")
+
+
+def paper_space(num: int | Mapping[str, int] = 21) -> DesignSpace:
+    """The paper's design space (section 5) at ``num`` points per axis.
+
+    ``num`` may be a mapping axis name -> points to set each axis apart.
+    """
+    def n(name: str) -> int:
+        return num[name] if isinstance(num, Mapping) else num
+
+    axes = tuple(Axis(name, lo, hi, n(name), ol, ou)
+                 for name, (lo, hi, ol, ou) in PAPER_BOUNDS.items())
+    return DesignSpace(axes, tuple(Link.parse(s) for s in PAPER_LINKS))
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """Designs ``start .. stop-1`` of a space (flat C-order indices).
+
+    ``params`` holds h1, h2, h3, l1, l2; ``axes`` the raw axis values; every
+    array has length ``stop - start``.
+    """
+
+    index: int
+    start: int
+    stop: int
+    params: dict[str, FloatArray]
+    axes: dict[str, FloatArray]
+
+    def __len__(self) -> int:
+        return self.stop - self.start
+
+    @property
+    def design_arrays(self) -> tuple[FloatArray, ...]:
+        """(h1, h2, h3, l1, l2), ready for ``alpha_sing(*chunk.design_arrays)``."""
+        return tuple(self.params[p] for p in PARAMETERS)
+
+
+def _check_chunk_size(chunk_size: int) -> int:
+    if isinstance(chunk_size, bool) or int(chunk_size) != chunk_size or chunk_size < 1:
+        raise ValueError(f"chunk size must be an integer >= 1, got {chunk_size!r}")
+    return int(chunk_size)
+
+
+def chunk_count(space: DesignSpace, chunk_size: int) -> int:
+    """How many chunks :func:`iter_chunks` yields."""
+    c = _check_chunk_size(chunk_size)
+    return -(-space.size // c)
+
+
+def designs_at(space: DesignSpace, flat: Sequence[int] | NDArray[np.int64]
+               ) -> tuple[dict[str, FloatArray], dict[str, FloatArray]]:
+    """(params, axis values) of the designs with these flat indices."""
+    idx = np.asarray(flat, dtype=np.int64)
+    if idx.size and (idx.min() < 0 or idx.max() >= space.size):
+        raise IndexError(f"design index out of range 0..{space.size - 1}")
+    multi = np.unravel_index(idx, space.shape)
+    axes = {a.name: a.values()[m] for a, m in zip(space.axes, multi, strict=True)}
+    return space.evaluate(axes), axes
+
+
+def chunk(space: DesignSpace, chunk_size: int, index: int) -> Chunk:
+    """Chunk number ``index`` (0-based) of ``iter_chunks(space, chunk_size)``."""
+    c = _check_chunk_size(chunk_size)
+    count = chunk_count(space, c)
+    if not 0 <= index < count:
+        raise IndexError(f"chunk index {index} out of range 0..{count - 1}")
+    start, stop = index * c, min(space.size, (index + 1) * c)
+    params, axes = designs_at(space, np.arange(start, stop, dtype=np.int64))
+    return Chunk(index, start, stop, params, axes)
+
+
+def iter_chunks(space: DesignSpace, chunk_size: int = 1 << 20, start: int = 0
+                ) -> Iterator[Chunk]:
+    """Chunks ``start, start+1, ...`` of the space, in the stable C order.
+
+    Each chunk is built when asked for, so memory stays O(chunk_size).
+    """
+    for i in range(start, chunk_count(space, chunk_size)):
+        yield chunk(space, chunk_size, i)
+
+
+__all__ = [
+    "PAPER_BOUNDS",
+    "PAPER_LINKS",
+    "Axis",
+    "Chunk",
+    "DesignSpace",
+    "Link",
+    "chunk",
+    "chunk_count",
+    "designs_at",
+    "iter_chunks",
+    "paper_space",
+]
