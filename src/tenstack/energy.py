@@ -27,7 +27,6 @@ from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy import integrate, optimize
 
 from tenstack.segment import Segment, home_length, loop_coefficients, rho, rho_squared
 from tenstack.singularity import singularities
@@ -122,6 +121,8 @@ def integral_rho(segment: Segment, a: float) -> float:
     """int_{-a}^{a} rho_1 d alpha (= the same for rho_2), adaptive quadrature."""
     if a == 0:
         return 0.0
+    from scipy import integrate  # imported here: scipy costs 0.4 s at start-up
+
     h = segment.params
     value, _err = integrate.quad(lambda x: float(rho(*h, x)), -a, a,
                                  epsabs=0.0, epsrel=2e-14, limit=400)
@@ -171,6 +172,8 @@ def rises_to_singularity(segment: Segment, springs: Springs, alpha_sing: float,
     """
     if alpha_sing <= 0:
         return False
+    from scipy import optimize
+
     for sign in (1.0, -1.0):
         x = sign * alpha_sing * (np.arange(1, samples + 1) / samples)
         slope = sign * energy(segment, springs, x, order=1) / np.abs(x)

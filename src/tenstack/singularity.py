@@ -30,7 +30,6 @@ from typing import Any
 
 import numba
 import numpy as np
-import sympy as sp
 from numpy.typing import ArrayLike, NDArray
 
 from tenstack import rootfinding
@@ -153,7 +152,7 @@ def fallback_fraction(h1: ArrayLike, h2: ArrayLike, h3: ArrayLike, l1: ArrayLike
 class ExactAngle:
     """A singular angle in closed form (sympy) with its multiplicity."""
 
-    expr: sp.Expr
+    expr: Any  # a sympy expression
     multiplicity: int
 
     @property
@@ -168,6 +167,8 @@ def exact_singularities(segment: Segment, loop: int = 1) -> list[ExactAngle]:
     gives radicals, a higher-degree irreducible factor gives sympy's exact
     ``CRootOf``. Angles are 2 atan(t), plus pi when the quartic's degree drops.
     """
+    import sympy as sp  # imported here: sympy costs 0.2 s at start-up
+
     t = sp.Symbol("t", real=True)
     params = [sp.Rational(v) for v in rootfinding.exact(segment.params)]
     c = rootfinding.half_angle_quartic(*eq10_coefficients(*params, loop=loop))

@@ -11,6 +11,7 @@ from typing import Annotated, Any, TypeVar
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from tenstack.energy import Springs
@@ -126,9 +127,10 @@ def angle_cells(alpha: float) -> tuple[str, str]:
 
 
 def table(title: str, columns: list[str], rows: list[list[str]]) -> None:
-    t = Table(title=title, title_justify="left")
+    """A rich table; cells are text, never markup ("[rad]" must stay visible)."""
+    t = Table(title=escape(title), title_justify="left")
     for c in columns:
-        t.add_column(c, justify="right" if c not in ("name", "point", "quantity") else "left")
+        t.add_column(escape(c), justify="left" if c in ("name", "point", "quantity") else "right")
     for r in rows:
-        t.add_row(*r)
+        t.add_row(*(escape(x) for x in r))
     console.print(t)
