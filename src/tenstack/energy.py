@@ -175,7 +175,10 @@ def rises_to_singularity(segment: Segment, springs: Springs, alpha_sing: float,
     from scipy import optimize
 
     for sign in (1.0, -1.0):
-        x = sign * alpha_sing * (np.arange(1, samples + 1) / samples)
+        # Open interval: at the singular end E' vanishes (d rho^2/d alpha = 0 there)
+        # or is undefined (a cable of length 0), and strict rise on [0, a] only
+        # needs E' > 0 inside.
+        x = sign * alpha_sing * (np.arange(1, samples + 1) / (samples + 1))
         slope = sign * energy(segment, springs, x, order=1) / np.abs(x)
         if not np.all(slope > 0):
             return False
