@@ -1,0 +1,426 @@
+"""Design search over a :class:`~tenstack.designspace.DesignSpace` (paper, section 5).
+
+Objectives (eq. 12 and the abstract's "same workspace, different stability"):
+
+* ``"alpha_sing"`` -- maximise alpha_sing (eq. 12), the travel of a segment;
+* ``"energy"`` -- minimise the total energy E_t (section 4) among the designs
+  whose alpha_sing lies within ``workspace_tol`` of a given ``target``;
+* ``"pareto"`` -- the designs not dominated in (alpha_sing up, E_t down).
+
+Two independent methods: :func:`grid_search` (the paper's discretisation;
+chunked, memory bounded, reports progress through a callback -- the library
+never prints) and :func:`global_search` (scipy's differential evolution,
+seeded), used as a cross-check of the grid.
+
+The optimum of eq. (12) is not unique (alpha_sing = pi/2 on a whole region),
+so the grid search returns the *optimal set* -- every grid design whose score
+is within ``tol`` of the best -- summarised by parameter ranges, and one
+representative chosen by an explicit, stable tie-breaking rule.
+
+E_t scales with the square of the design's size at fixed stiffness while
+alpha_sing does not depend on size, so the minimum of E_t in a box sits at its
+smallest designs; fix ``l1`` (an :class:`Axis` of one value) to compare shapes.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Literal, cast
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import optimize as sopt
+
+from tenstack import energy as _energy
+from tenstack.designspace import DesignSpace, designs_at, iter_chunks
+from tenstack.segment import PARAMETERS, Segment, home_length
+from tenstack.singularity import alpha_sing
+
+FloatArray = NDArray[np.float64]
+Objective = Literal["alpha_sing", "energy", "pareto"]
+OBJECTIVES: tuple[str, ...] = ("alpha_sing", "energy", "pareto")
+
+#: progress(done, total): designs evaluated so far and in all.
+ProgressCallback = Callable[[int, int], None]
+
+#: The default tie-breaking rule: largest l1, then largest h2, then smallest h1,
+#: then the first in grid order. Largest l1 is the widest segment that still
+#: reaches the optimum -- the edge of the optimal band of Fig. 4.
+DEFAULT_TIE_BREAK: tuple[tuple[str, str], ...] = (("l1", "max"), ("h2", "max"), ("h1", "min"))
+
+#: Tolerance (rad) of the optimal set of alpha_sing: the batch kernel is exact to
+#: 1e-9, and near the optimum alpha_sing = pi/2 - O(sqrt(distance)) (a double
+#: root), so 1e-6 rad admits only designs within ~1e-12 of the optimal region.
+DEFAULT_TOL = 1e-6
+
+
+# ----------------------------------------------------------------- E_t in batch
+
+_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(64)
+
+
+class _Batch:
+    """Array-valued stand-in for a Segment: ``energy.energy`` only reads ``params``."""
+
+    def __init__(self, params: Sequence[FloatArray]) -> None:
+        self.params = tuple(np.asarray(p, dtype=np.float64)[:, None] for p in params)
+
+
+def total_energy_batch(params: Sequence[FloatArray], a_sing: FloatArray,
+                       springs: _energy.Springs | None = None) -> FloatArray:
+    """E_t = int_{-a}^{a} E d alpha (section 4) for many designs at once.
+
+    Gauss-Legendre quadrature (64 nodes) of :func:`tenstack.energy.energy`:
+    inside (-a, a) the cable lengths have no critical point, so E is smooth
+    there and the rule converges fast (checked against the adaptive
+    :func:`tenstack.energy.total_energy` in the tests to 1e-9 relative).
+    """
+    springs = _energy.Springs() if springs is None else springs
+    a = np.asarray(a_sing, dtype=np.float64)
+    batch = _Batch(params)
+    if springs.free_length is not None:
+        l0: Any = springs.free_length
+    else:
+        assert springs.free_length_ratio is not None
+        l0 = springs.free_length_ratio * home_length(*batch.params)
+    alpha = a[:, None] * _GL_NODES[None, :]
+    e = _energy.energy(cast(Segment, batch), springs, alpha, order=0, l0=l0)
+    # a row-wise reduction (not a matrix product) so that a design's E_t does not
+    # depend on which other designs share its batch: sweeps are bit-reproducible
+    return np.asarray(a * (e * _GL_WEIGHTS).sum(axis=1))
+
+
+# ----------------------------------------------------------------- results
+
+
+@dataclass(frozen=True)
+class GridResult:
+    """Outcome of :func:`grid_search`. Angles in radians.
+
+    ``best`` is the representative optimum (design parameters and raw axis
+    values) chosen by ``tie_break``; ``ranges`` maps every parameter and axis
+    to (min, max) over the optimal set of ``optimal_count`` designs, whose
+    values are in ``optimal`` (at most ``keep`` rows, grid order; see
+    ``optimal_truncated``). For ``"pareto"``, ``optimal`` is the front,
+    sorted by alpha_sing.
+    """
+
+    success: bool
+    reason: str
+    objective: str
+    space: DesignSpace
+    evaluated: int
+    best_value: float = math.nan
+    best: dict[str, float] = field(default_factory=dict)
+    tolerance: float = DEFAULT_TOL
+    optimal_count: int = 0
+    ranges: dict[str, tuple[float, float]] = field(default_factory=dict)
+    optimal: dict[str, FloatArray] = field(default_factory=dict)
+    optimal_truncated: bool = False
+    tie_break: tuple[tuple[str, str], ...] = DEFAULT_TIE_BREAK
+    target: float | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary (the optimal set itself is left to CSV)."""
+        return {
+            "success": self.success, "reason": self.reason, "objective": self.objective,
+            "space": self.space.to_dict(), "evaluated": self.evaluated,
+            "best_value": _finite(self.best_value), "best": self.best,
+            "tolerance": self.tolerance, "optimal_count": self.optimal_count,
+            "ranges": {k: list(v) for k, v in self.ranges.items()},
+            "optimal_truncated": self.optimal_truncated,
+            "tie_break": [f"{d} {n}" for n, d in self.tie_break],
+            "target": self.target,
+        }
+
+
+@dataclass(frozen=True)
+class GlobalResult:
+    """Outcome of :func:`global_search` (differential evolution)."""
+
+    success: bool
+    reason: str
+    objective: str
+    value: float
+    best: dict[str, float]
+    evaluations: int
+    seed: int
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"success": self.success, "reason": self.reason, "objective": self.objective,
+                "value": _finite(self.value), "best": self.best,
+                "evaluations": self.evaluations, "seed": self.seed}
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
+# ----------------------------------------------------------------- scoring
+
+
+def _scores(objective: str, params: dict[str, FloatArray], springs: _energy.Springs,
+            target: float | None, workspace_tol: float) -> tuple[FloatArray, FloatArray,
+                                                                 FloatArray]:
+    """(score to maximise, alpha_sing, E_t or nan) for one chunk."""
+    arrays = tuple(params[p] for p in PARAMETERS)
+    a = alpha_sing(*arrays)
+    et = np.full(a.shape, np.nan)
+    if objective == "alpha_sing":
+        return a, a, et
+    if objective == "energy":
+        assert target is not None
+        feasible = np.abs(a - target) <= workspace_tol
+        if feasible.any():
+            et[feasible] = total_energy_batch(tuple(x[feasible] for x in arrays),
+                                              a[feasible], springs)
+        score = np.where(feasible, -et, -np.inf)
+        return score, a, et
+    et = total_energy_batch(arrays, a, springs)
+    return a, a, et
+
+
+def _check(objective: str, target: float | None, tol: float, chunk_size: int) -> None:
+    if objective not in OBJECTIVES:
+        raise ValueError(f"objective must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
+    if objective == "energy":
+        if target is None or not (math.isfinite(target) and 0 <= target <= math.pi / 2):
+            raise ValueError("objective 'energy' needs a target alpha_sing in [0, pi/2] rad, "
+                             f"got {target!r}")
+    if not (math.isfinite(tol) and tol >= 0):
+        raise ValueError(f"tolerance must be finite and >= 0, got {tol!r}")
+    if chunk_size < 1:
+        raise ValueError(f"chunk size must be >= 1, got {chunk_size!r}")
+
+
+def _tie_break_order(rows: dict[str, FloatArray], flat: NDArray[np.int64],
+                     rule: Sequence[tuple[str, str]]) -> NDArray[np.int64]:
+    """Indices of ``rows`` sorted by the rule (first = the representative)."""
+    keys: list[Any] = [flat]  # last resort: grid order (np.lexsort: last key is primary)
+    for name, direction in reversed(rule):
+        if direction not in ("min", "max"):
+            raise ValueError(f"tie-break direction must be min or max, got {direction!r}")
+        v = rows[name]
+        keys.append(-v if direction == "max" else v)
+    return np.lexsort(keys)
+
+
+def _rows(space: DesignSpace, flat: NDArray[np.int64]) -> dict[str, FloatArray]:
+    params, axes = designs_at(space, flat)
+    rows = {**axes, **params}
+    return {k: np.asarray(v, dtype=np.float64) for k, v in rows.items()}
+
+
+def grid_search(space: DesignSpace, objective: str = "alpha_sing", *,
+                springs: _energy.Springs | None = None, target: float | None = None,
+                workspace_tol: float = 1e-3, tol: float | None = None,
+                chunk_size: int = 1 << 20, keep: int = 100_000,
+                max_candidates: int = 10_000_000,
+                tie_break: Sequence[tuple[str, str]] = DEFAULT_TIE_BREAK,
+                progress: ProgressCallback | None = None) -> GridResult:
+    """Evaluate every design of ``space`` and return the optimum and optimal set.
+
+    Streams the grid in chunks (memory O(chunk_size + candidates)); keeps the
+    flat index and score of every design within ``tol`` of the running best
+    and prunes when the best improves. ``tol`` defaults to :data:`DEFAULT_TOL`
+    rad for ``alpha_sing`` and 1e-9 relative for ``energy``. Fails (``success``
+    False) if no design is feasible or the candidate set outgrows
+    ``max_candidates``.
+    """
+    springs = _energy.Springs() if springs is None else springs
+    rule = tuple(tie_break)
+    tol_ = (DEFAULT_TOL if objective != "energy" else 0.0) if tol is None else float(tol)
+    _check(objective, target, tol_, chunk_size)
+    total = space.size
+    done = 0
+    if progress is not None:
+        progress(0, total)
+    if objective == "pareto":
+        return _pareto(space, springs, chunk_size, keep, progress)
+    best = -np.inf
+    cand_idx: list[NDArray[np.int64]] = []
+    cand_score: list[FloatArray] = []
+    stored = 0
+    for ch in iter_chunks(space, chunk_size):
+        score, _a, _et = _scores(objective, ch.params, springs, target, workspace_tol)
+        done += len(ch)
+        m = float(score.max()) if score.size else -np.inf
+        if m > best:
+            best = m
+            thr = _threshold(objective, best, tol_)
+            cand_idx = [i[s >= thr] for i, s in zip(cand_idx, cand_score, strict=True)]
+            cand_score = [s[s >= thr] for s in cand_score]
+            stored = sum(x.size for x in cand_idx)
+        if math.isfinite(best):
+            sel = score >= _threshold(objective, best, tol_)
+            if sel.any():
+                cand_idx.append(np.flatnonzero(sel) + ch.start)
+                cand_score.append(score[sel])
+                stored += int(sel.sum())
+        if stored > max_candidates:
+            return GridResult(False, f"optimal set exceeds {max_candidates} designs; lower "
+                              "the resolution or the tolerance", objective, space, done,
+                              tolerance=tol_, tie_break=rule, target=target)
+        if progress is not None:
+            progress(done, total)
+    if not math.isfinite(best):
+        why = ("no design has alpha_sing within the workspace tolerance of the target"
+               if objective == "energy" else "empty design space")
+        return GridResult(False, why, objective, space, done, tolerance=tol_,
+                          tie_break=rule, target=target)
+    flat = np.concatenate(cand_idx)
+    scores = np.concatenate(cand_score)
+    sel = scores >= _threshold(objective, best, tol_)
+    flat, scores = flat[sel], scores[sel]
+    rows = _rows(space, flat)
+    order = _tie_break_order(rows, flat, rule)
+    first = int(order[0])
+    best_row = {k: float(v[first]) for k, v in rows.items()}
+    value = best if objective == "alpha_sing" else -best
+    if objective == "energy":
+        best_row["alpha_sing"] = float(alpha_sing(*(best_row[p] for p in PARAMETERS)))
+        best_row["total_energy"] = value
+    ranges = {k: (float(v.min()), float(v.max())) for k, v in rows.items()}
+    o = np.argsort(flat, kind="stable")
+    shown = flat[o][:keep]
+    optimal = _rows(space, shown)
+    optimal["score"] = scores[o][:keep] if objective == "alpha_sing" else -scores[o][:keep]
+    return GridResult(True, "", objective, space, done, value, best_row, tol_, int(flat.size),
+                      ranges, optimal, bool(flat.size > keep), rule, target)
+
+
+def _threshold(objective: str, best: float, tol: float) -> float:
+    # energy scores are -E_t: a relative tolerance keeps the meaning unit-free
+    if objective == "energy":
+        return best - max(tol, 1e-9) * abs(best)
+    return best - tol
+
+
+def _pareto(space: DesignSpace, springs: _energy.Springs, chunk_size: int, keep: int,
+            progress: ProgressCallback | None) -> GridResult:
+    """Non-dominated designs for (alpha_sing max, E_t min), streamed chunk by chunk."""
+    front_idx = np.empty(0, dtype=np.int64)
+    front_a = np.empty(0)
+    front_e = np.empty(0)
+    done = 0
+    for ch in iter_chunks(space, chunk_size):
+        _s, a, et = _scores("pareto", ch.params, springs, None, 0.0)
+        idx = np.concatenate([front_idx, np.arange(ch.start, ch.stop, dtype=np.int64)])
+        aa = np.concatenate([front_a, a])
+        ee = np.concatenate([front_e, et])
+        keep_mask = _non_dominated(aa, ee, idx)
+        front_idx, front_a, front_e = idx[keep_mask], aa[keep_mask], ee[keep_mask]
+        done += len(ch)
+        if progress is not None:
+            progress(done, space.size)
+    order = np.lexsort((front_idx, front_a))
+    front_idx, front_a, front_e = front_idx[order], front_a[order], front_e[order]
+    rows = _rows(space, front_idx[:keep])
+    rows["alpha_sing"] = front_a[:keep]
+    rows["total_energy"] = front_e[:keep]
+    ranges = {k: (float(v.min()), float(v.max())) for k, v in rows.items()}
+    top = {k: float(v[-1]) for k, v in rows.items()} if front_idx.size else {}
+    return GridResult(bool(front_idx.size), "" if front_idx.size else "empty design space",
+                      "pareto", space, done, float(front_a.max()) if front_a.size else math.nan,
+                      top, 0.0, int(front_idx.size), ranges, rows,
+                      bool(front_idx.size > keep))
+
+
+def _non_dominated(a: FloatArray, e: FloatArray, idx: NDArray[np.int64]) -> NDArray[np.bool_]:
+    """Mask of points no other point beats (a >=, e <=, one strictly); ties: first index."""
+    order = np.lexsort((idx, e, -a))           # alpha desc, then E asc, then grid order
+    e_sorted = e[order]
+    running = np.minimum.accumulate(np.concatenate([[np.inf], e_sorted[:-1]]))
+    keep_sorted = e_sorted < running           # strictly better E than every larger alpha
+    mask = np.zeros(a.size, dtype=bool)
+    mask[order[keep_sorted]] = True
+    return mask
+
+
+# ----------------------------------------------------------------- global
+
+
+def global_search(space: DesignSpace, objective: str = "alpha_sing", *,
+                  springs: _energy.Springs | None = None, target: float | None = None,
+                  workspace_tol: float = 1e-3, seed: int = 0, maxiter: int = 300,
+                  popsize: int = 20, tol: float = 1e-10) -> GlobalResult:
+    """Differential evolution (scipy, seeded) over the space's continuous box.
+
+    The same objective as :func:`grid_search` but over the continuum: every
+    non-fixed axis becomes a bounded variable (open bounds are moved inwards by
+    1e-9 of the width), fixed axes and links are kept. ``energy`` adds a
+    penalty for leaving the workspace tolerance. An independent check of the
+    grid: it does not see the grid points.
+    """
+    springs = _energy.Springs() if springs is None else springs
+    if objective not in ("alpha_sing", "energy"):
+        raise ValueError(f"global search supports alpha_sing and energy, got {objective!r}")
+    _check(objective, target, 0.0, 1)
+    free = [a for a in space.axes if not a.is_fixed]
+    fixed = {a.name: a.lower for a in space.axes if a.is_fixed}
+    if not free:
+        raise ValueError("global search needs at least one free axis")
+    bounds = []
+    for a in free:
+        eps = 1e-9 * (a.upper - a.lower)
+        bounds.append((a.lower + (eps if a.open_lower else 0.0),
+                       a.upper - (eps if a.open_upper else 0.0)))
+
+    def params_of(x: FloatArray) -> dict[str, FloatArray]:
+        n = x.shape[1]
+        vals = {a.name: x[i] for i, a in enumerate(free)}
+        vals.update({k: np.full(n, v) for k, v in fixed.items()})
+        return space.evaluate(vals)
+
+    evaluations = [0]
+
+    def cost(x: FloatArray) -> FloatArray:
+        x = np.atleast_2d(np.asarray(x, dtype=np.float64).T).T  # (S,) or (S, N) -> (S, N)
+        evaluations[0] += x.shape[1]
+        params = params_of(x)
+        arrays = tuple(params[p] for p in PARAMETERS)
+        a = alpha_sing(*arrays)
+        if objective == "alpha_sing":
+            return np.asarray(-a)
+        assert target is not None
+        et = total_energy_batch(arrays, a, springs)
+        miss = np.maximum(np.abs(a - target) - workspace_tol, 0.0)
+        return np.asarray(et + 1e6 * miss * (1.0 + et))
+
+    res = sopt.differential_evolution(cost, bounds, seed=seed, maxiter=maxiter,
+                                      popsize=popsize, tol=tol, polish=False,
+                                      vectorized=True, updating="deferred")
+    x = np.asarray(res.x, dtype=np.float64)[:, None]
+    params = params_of(x)
+    best = {a.name: float(x[i, 0]) for i, a in enumerate(free)}
+    best.update(fixed)
+    best.update({p: float(params[p][0]) for p in PARAMETERS})
+    a_best = float(alpha_sing(*(best[p] for p in PARAMETERS)))
+    best["alpha_sing"] = a_best
+    value = a_best
+    ok, reason = True, ""
+    if objective == "energy":
+        assert target is not None
+        value = float(total_energy_batch(tuple(np.array([best[p]]) for p in PARAMETERS),
+                                         np.array([a_best]), springs)[0])
+        best["total_energy"] = value
+        if abs(a_best - target) > workspace_tol:
+            ok, reason = False, "no design found within the workspace tolerance of the target"
+    if not res.success and ok:
+        ok, reason = False, str(res.message)
+    return GlobalResult(ok, reason, objective, value, best, evaluations[0], seed)
+
+
+__all__ = [
+    "DEFAULT_TIE_BREAK",
+    "DEFAULT_TOL",
+    "OBJECTIVES",
+    "GlobalResult",
+    "GridResult",
+    "ProgressCallback",
+    "global_search",
+    "grid_search",
+    "total_energy_batch",
+]

@@ -1,0 +1,157 @@
+"""Design search: grid optimum, optimal set, global cross-check, E_t and Pareto."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from tenstack.designspace import Axis, DesignSpace, chunk, paper_space
+from tenstack.energy import Springs, total_energy
+from tenstack.optimize import global_search, grid_search, total_energy_batch
+from tenstack.segment import Segment
+from tenstack.singularity import alpha_sing
+
+HALF_PI = math.pi / 2
+
+
+def _all(space: DesignSpace) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    c = chunk(space, space.size, 0)
+    return {**c.axes, **c.params}, alpha_sing(*c.design_arrays)
+
+
+def test_paper_optimum_is_half_pi_with_h1_zero() -> None:
+    space = paper_space(9)
+    r = grid_search(space, chunk_size=97)   # many chunks: exercises the pruning
+    assert r.success
+    assert r.best_value == pytest.approx(HALF_PI, abs=1e-9)
+    rows, a = _all(space)
+    opt = a >= a.max() - r.tolerance
+    assert r.optimal_count == int(opt.sum()) > 1          # not unique
+    assert r.ranges["h1"] == (0.0, 0.0)                   # section 5: h1 = 0
+    for name in ("h2", "l1", "lambda"):
+        assert r.ranges[name] == (rows[name][opt].min(), rows[name][opt].max())
+    np.testing.assert_array_equal(np.sort(r.optimal["l1"]), np.sort(rows["l1"][opt]))
+
+
+def test_tie_break_picks_largest_l1_then_largest_h2() -> None:
+    r = grid_search(paper_space(9))
+    assert r.best["l1"] == r.ranges["l1"][1]
+    same_l1 = r.optimal["l1"] == r.best["l1"]
+    assert r.best["h2"] == r.optimal["h2"][same_l1].max()
+    r2 = grid_search(paper_space(9), tie_break=(("l1", "min"),))
+    assert r2.best["l1"] == r2.ranges["l1"][0]
+
+
+def test_optimal_set_characterisation_for_h1_h3_zero() -> None:
+    """alpha_sing = pi/2 iff h2 >= 4 lambda l1 / (1 + lambda) when h1 = h3 = 0.
+
+    From d(rho1^2)/d alpha = cos a (8 l1 l2 sin a - 2 h2 (l1 + l2)) (transcribed
+    from the issue); designs within 1e-9 of the boundary are left out, since a
+    double root there makes both answers right to rounding.
+    """
+    space = paper_space({"h1": 2, "h2": 41, "l1": 37, "lambda": 23}).with_axis(
+        Axis.fixed("h1", 0.0))
+    r = grid_search(space)
+    rows, a = _all(space)
+    bound = 4 * rows["lambda"] * rows["l1"] / (1 + rows["lambda"])
+    clear = np.abs(rows["h2"] - bound) > 1e-9
+    reach = a >= HALF_PI - r.tolerance
+    np.testing.assert_array_equal(reach[clear], (rows["h2"] >= bound)[clear])
+    assert r.optimal_count == int(reach.sum())
+
+
+def test_h1_positive_never_reaches_the_optimum() -> None:
+    space = paper_space(9).with_axis(Axis("h1", 0.05, 1.0, 9))
+    r = grid_search(space)
+    assert r.best_value < HALF_PI - 1e-3
+
+
+@pytest.mark.parametrize("space", [
+    paper_space(11),
+    # an interior optimum below pi/2: short middle link, fixed plates
+    DesignSpace((Axis("h1", 0, 1, 41), Axis("h2", 0, 0.5, 41), Axis.fixed("l1", 1.0),
+                 Axis.fixed("l2", 1.0)), ("h3=h1",)),
+])
+def test_grid_and_differential_evolution_agree(space: DesignSpace) -> None:
+    g = grid_search(space)
+    d = global_search(space, seed=1)
+    assert g.success and d.success
+    # the continuum can only do better than the grid, and not by much here
+    assert d.value >= g.best_value - 1e-9
+    assert d.value - g.best_value < 2e-2
+    assert float(alpha_sing(*(d.best[p] for p in ("h1", "h2", "h3", "l1", "l2")))) == \
+        pytest.approx(d.value, abs=1e-12)
+
+
+def test_global_search_is_seeded() -> None:
+    space = paper_space(5)
+    assert global_search(space, seed=3).best == global_search(space, seed=3).best
+
+
+@settings(max_examples=15)
+@given(st.floats(0, 1), st.floats(0, 2), st.floats(0.05, 4.5), st.floats(0.05, 1),
+       st.floats(0.2, 0.8))
+def test_batch_total_energy_matches_adaptive_quadrature(h1: float, h2: float, l1: float,
+                                                        lam: float, ratio: float) -> None:
+    seg = Segment(h1, h2, h1, l1, lam * l1)
+    springs = Springs(1.0, 2.0, free_length_ratio=ratio)
+    a = float(alpha_sing(*seg.params))
+    want = total_energy(seg, springs, a)
+    got = total_energy_batch(tuple(np.array([v]) for v in seg.params), np.array([a]), springs)
+    assert got[0] == pytest.approx(want, rel=1e-9, abs=1e-12)
+
+
+def test_energy_objective_is_the_feasible_minimum() -> None:
+    space = DesignSpace((Axis.fixed("h1", 0.0), Axis("h2", 0.2, 2, 7), Axis.fixed("l1", 1.0),
+                         Axis("lambda", 0.2, 1, 5)), ("h3=h1", "l2=lambda*l1"))
+    target = 1.0
+    r = grid_search(space, "energy", target=target, workspace_tol=0.3)
+    rows, a = _all(space)
+    feasible = np.flatnonzero(np.abs(a - target) <= 0.3)
+    assert r.success and feasible.size > 1
+    springs = Springs()
+    et = [total_energy(Segment(*(rows[p][i] for p in ("h1", "h2", "h3", "l1", "l2"))),
+                       springs, a[i]) for i in feasible]
+    assert r.best_value == pytest.approx(min(et), rel=1e-9)
+    bad = grid_search(space, "energy", target=0.01, workspace_tol=1e-6)
+    assert not bad.success and "tolerance" in bad.reason
+
+
+def test_pareto_front_is_non_dominated_and_complete() -> None:
+    space = DesignSpace((Axis("h1", 0, 1, 4), Axis("h2", 0.2, 2, 5), Axis.fixed("l1", 1.0),
+                         Axis("lambda", 0.2, 1, 4)), ("h3=h1", "l2=lambda*l1"))
+    r = grid_search(space, "pareto", chunk_size=7)
+    rows, a = _all(space)
+    et = total_energy_batch(tuple(rows[p] for p in ("h1", "h2", "h3", "l1", "l2")), a)
+    fa, fe = r.optimal["alpha_sing"], r.optimal["total_energy"]
+    for x, y in zip(fa, fe, strict=True):
+        dominated = (a >= x) & (et <= y) & ((a > x) | (et < y))
+        assert not dominated.any()
+    # every grid point is dominated by, or equal to, a front point
+    for x, y in zip(a, et, strict=True):
+        assert np.any((fa >= x) & (fe <= y))
+    assert np.all(np.diff(fa) > 0)
+
+
+def test_progress_reports_every_design() -> None:
+    seen: list[tuple[int, int]] = []
+    space = paper_space(5)
+    grid_search(space, chunk_size=100, progress=lambda d, t: seen.append((d, t)))
+    assert seen[0] == (0, space.size) and seen[-1] == (space.size, space.size)
+    assert all(b[0] >= a[0] for a, b in itertools.pairwise(seen))
+
+
+@pytest.mark.parametrize("kwargs", [
+    {"objective": "nope"},
+    {"objective": "energy"},
+    {"objective": "energy", "target": 3.0},
+    {"tol": -1.0},
+])
+def test_bad_requests_raise_value_error(kwargs: dict[str, object]) -> None:
+    with pytest.raises(ValueError):
+        grid_search(paper_space(3), **kwargs)  # type: ignore[arg-type]
