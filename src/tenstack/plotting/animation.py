@@ -1,0 +1,250 @@
+"""Animations (matplotlib) built on the primitives of :mod:`tenstack.plotting.mpl`.
+
+Two animations, both in the one tenstack style (:mod:`tenstack.plotting.style`):
+
+* :func:`segment_animation` -- one segment sweeping its joint angle alpha
+  between its singular limits -alpha_sing and +alpha_sing (section 3), with
+  the spring energy E(alpha) of eq. (9) drawn beside it and the current point
+  moving on the curve (section 4);
+* :func:`stack_animation` -- the stack following a command trajectory
+  computed by :func:`tenstack.statics.trajectory` (cable tensions or cable
+  lengths), the tip path traced, and the commands shown beside it.
+
+An :class:`Animation` is a figure plus a function drawing frame ``i``; it
+renders single frames (:meth:`Animation.frame`, for tests and previews) and
+writes GIF (Pillow, always available) or MP4 (ffmpeg, only when installed)
+through a temporary file and a rename (:meth:`Animation.save`).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import tempfile
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+import numpy as np
+from matplotlib import animation as mpl_animation
+from matplotlib.figure import Figure
+from numpy.typing import NDArray
+
+from tenstack.energy import Springs, energy, energy_report
+from tenstack.plotting import mpl, style
+from tenstack.segment import Segment
+
+#: Default frame count: a multiple of 4, so the sweep passes exactly through
+#: 0, +alpha_sing, 0 and -alpha_sing.
+DEFAULT_FRAMES = 96
+DEFAULT_FPS = 24
+#: Default frame size in pixels (width, height) and the resolution fonts are set for.
+DEFAULT_SIZE = (960, 420)
+DPI = 120
+
+FORMATS = (".gif", ".mp4")
+
+
+def ffmpeg_available() -> bool:
+    """True when matplotlib can find ffmpeg (needed for MP4 only)."""
+    return bool(mpl_animation.writers.is_available("ffmpeg")) or shutil.which("ffmpeg") is not None
+
+
+def _rc() -> Any:
+    # The style's "tight" bounding box would let the frame size vary from frame
+    # to frame, which movie writers refuse: animations use the fixed canvas.
+    return {"savefig.bbox": "standard"}
+
+
+@dataclass
+class Animation:
+    """A figure and a function that draws frame ``i`` on it (0 <= i < frames)."""
+
+    figure: Figure
+    frames: int
+    fps: int
+    draw: Callable[[int], None]
+
+    def frame(self, i: int) -> NDArray[np.uint8]:
+        """Frame ``i`` rendered to an RGB array of shape (height, width, 3)."""
+        if not 0 <= i < self.frames:
+            raise ValueError(f"frame must lie in [0, {self.frames}), got {i!r}")
+        with style.use(), matplotlib.rc_context(_rc()):
+            self.draw(i)
+            self.figure.canvas.draw()
+            rgba = np.asarray(self.figure.canvas.buffer_rgba())  # type: ignore[attr-defined]
+        return np.array(rgba[..., :3])
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write a GIF or MP4 (by suffix) atomically: render to a temp file, rename.
+
+        MP4 needs ffmpeg; without it a ``ValueError`` says so and nothing is written.
+        """
+        p = Path(path)
+        suffix = p.suffix.lower()
+        writer: mpl_animation.AbstractMovieWriter
+        if suffix == ".gif":
+            writer = mpl_animation.PillowWriter(fps=self.fps)
+        elif suffix == ".mp4":
+            if not ffmpeg_available():
+                raise ValueError("writing MP4 needs ffmpeg, which was not found; write a .gif")
+            # yuv420p + even sizes: the MP4 plays in browsers and common players
+            writer = mpl_animation.FFMpegWriter(fps=self.fps, codec="libx264",
+                                                extra_args=["-pix_fmt", "yuv420p"])
+        else:
+            raise ValueError(f"animation file must end in .gif or .mp4, got {p.name!r}")
+        p.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=suffix)
+        os.close(fd)
+        try:
+            with style.use(), matplotlib.rc_context(_rc()):
+                with writer.saving(self.figure, tmp, dpi=self.figure.dpi):
+                    for i in range(self.frames):
+                        self.draw(i)
+                        writer.grab_frame()
+            # mkstemp makes the file private (0600); give it the usual permissions
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)
+            os.replace(tmp, p)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+        return p
+
+    def close(self) -> None:
+        """Release the figure (matplotlib keeps figures alive otherwise)."""
+        import matplotlib.pyplot as plt
+
+        plt.close(self.figure)
+
+
+def _check(frames: int, fps: int, size: Sequence[int]) -> tuple[int, int, tuple[int, int]]:
+    if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 2:
+        raise ValueError(f"frames must be a whole number >= 2, got {frames!r}")
+    if isinstance(fps, bool) or not isinstance(fps, (int, np.integer)) or not 1 <= fps <= 120:
+        raise ValueError(f"fps must be a whole number in [1, 120], got {fps!r}")
+    if len(size) != 2 or any(not (16 <= int(v) <= 4096) for v in size):
+        raise ValueError(f"size must be two pixel counts in [16, 4096], got {tuple(size)!r}")
+    # even pixel counts: H.264 needs them, and GIFs do not mind
+    w, h = (int(v) + int(v) % 2 for v in size)
+    return int(frames), int(fps), (w, h)
+
+
+def sweep(alpha_sing: float, frames: int, reach: float = 1.0) -> NDArray[np.float64]:
+    """The joint angles of the sweep: a triangle wave 0 -> +a -> 0 -> -a -> 0.
+
+    ``a = reach * alpha_sing``; constant speed, so successive frames always
+    differ, and the loop closes (the frame after the last is the first).
+    """
+    u = np.arange(frames) / frames
+    tri = (2 / math.pi) * np.arcsin(np.sin(2 * math.pi * u))
+    return np.asarray(reach * alpha_sing * tri)
+
+
+def _degree_ticks(ax: Any, alpha_sing: float) -> None:
+    """Label an axis of radians in degrees (display only; the data stay radians)."""
+    from matplotlib.ticker import FuncFormatter, MultipleLocator
+
+    step = 15.0 if alpha_sing > math.radians(40) else 10.0 if alpha_sing > math.radians(15) \
+        else 5.0
+    ax.xaxis.set_major_locator(MultipleLocator(math.radians(step)))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _pos: f"{math.degrees(x):.0f}°"))
+    ax.set_xlabel("α")
+
+
+class _Scratch:
+    """Artists drawn for one frame, removed before the next (the rest stays)."""
+
+    def __init__(self) -> None:
+        self._artists: list[Any] = []
+
+    def clear(self) -> None:
+        for a in self._artists:
+            a.remove()
+        self._artists = []
+
+    def collect(self, ax: Any, draw: Callable[[], None]) -> None:
+        before = set(ax.lines) | set(ax.texts) | set(ax.collections)
+        draw()
+        after = list(ax.lines) + list(ax.texts) + list(ax.collections)
+        self._artists += [a for a in after if a not in before]
+
+
+def segment_animation(segment: Segment, springs: Springs | None = None, *,
+                      frames: int = DEFAULT_FRAMES, fps: int = DEFAULT_FPS,
+                      size: Sequence[int] = DEFAULT_SIZE, reach: float = 1.0) -> Animation:
+    """One segment sweeping alpha in [-alpha_sing, +alpha_sing] beside E(alpha).
+
+    Left: the segment to scale (section 2, eqs. 2-5) with its home pose
+    ghosted. Right: E(alpha) of eq. (9) with the singular limits +-alpha_sing
+    (section 3) dashed and the current point moving on the curve. ``reach``
+    scales the amplitude (1 = up to the singular limits themselves).
+    """
+    frames, fps, (w, h) = _check(frames, fps, size)
+    if not (math.isfinite(reach) and 0 < reach <= 1):
+        raise ValueError(f"reach must lie in (0, 1], got {reach!r}")
+    springs = Springs() if springs is None else springs
+    report = energy_report(segment, springs)
+    a_s = report.alpha_sing
+    alphas = sweep(a_s, frames, reach)
+    all_pts = segment.points(np.concatenate([alphas, [0.0]]))
+    e_now = energy(segment, springs, alphas)
+
+    with style.use():
+        fig, (ax_m, ax_e) = mpl.new_figure(w / DPI, h / DPI, ncols=2,
+                                            gridspec_kw={"width_ratios": [1, 1.25]})
+        fig.set_dpi(DPI)
+        # fixed margins: a layout engine would move the axes as the texts change
+        fig.subplots_adjust(left=0.04, right=0.98, bottom=0.14, top=0.86, wspace=0.18)
+        mpl.draw_segment(ax_m, segment.points(0.0), color=style.HOME_COLOR, alpha=0.35,
+                         cables=False)
+        mpl.fit_limits(ax_m, all_pts.values())
+        ax_m.set_xticks([])
+        ax_m.set_yticks([])
+        ax_m.grid(False)
+        for side in ("left", "bottom"):
+            ax_m.spines[side].set_visible(False)
+        mpl.energy_curve(ax_e, segment, springs, alpha_sing=a_s)
+        _degree_ticks(ax_e, a_s)
+        verdict = ("stable up to the singular limits" if report.stable_up_to_singularity
+                   else f"home pose {report.home}")
+        ax_e.set_title(rf"$E(\alpha)$   $\alpha_\mathrm{{sing}}$ = {math.degrees(a_s):.2f}°"
+                       f"   {verdict}", loc="left")
+        (marker,) = ax_e.plot([], [], "o", color=style.ACCENT, ms=style.MARKER_SIZE * 2,
+                              zorder=5)
+        cursor = ax_e.axvline(0.0, color=style.ACCENT, lw=style.THIN, alpha=0.5)
+        title = ax_m.set_title("", loc="left")
+    scratch = _Scratch()
+    rho1, rho2 = segment.rho(alphas, 1), segment.rho(alphas, 2)
+
+    def draw(i: int) -> None:
+        scratch.clear()
+        a = float(alphas[i])
+        scratch.collect(ax_m, lambda: mpl.draw_segment(ax_m, segment.points(a), labels=True))
+        marker.set_data([a], [float(e_now[i])])
+        cursor.set_xdata([a, a])
+        title.set_text(rf"$\alpha$ = {math.degrees(a):+6.1f}°   $\rho_1$ = {rho1[i]:.3f}   "
+                       rf"$\rho_2$ = {rho2[i]:.3f}")
+
+    return Animation(fig, frames, fps, draw)
+
+
+def stack_animation(*args: Any, **kwargs: Any) -> Animation:
+    """The stack following a command trajectory (needs :mod:`tenstack.statics`)."""
+    raise NotImplementedError("stack animation: tenstack.statics is not available yet")
+
+
+__all__ = [
+    "DEFAULT_FPS",
+    "DEFAULT_FRAMES",
+    "DEFAULT_SIZE",
+    "Animation",
+    "ffmpeg_available",
+    "segment_animation",
+    "stack_animation",
+    "sweep",
+]

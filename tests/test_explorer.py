@@ -1,0 +1,312 @@
+"""The explorer: its pure parts, and end to end in a real headless chromium.
+
+The browser tests start the Dash server on 127.0.0.1 (a free port) in a
+thread, drive Debian's chromium through chromedriver, move sliders, type into
+the number boxes, upload and download design files, and check that what the
+page shows is what the library computes for that design.
+"""
+
+from __future__ import annotations
+
+import base64
+import math
+import shutil
+import socket
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("dash")
+pytest.importorskip("plotly")
+
+from tenstack.energy import Springs, energy, energy_report  # noqa: E402
+from tenstack.explorer import (  # noqa: E402
+    Controls,
+    alpha_sing_map,
+    alpha_sing_text,
+    controls_from_design,
+    create_app,
+    map_view,
+    parse_upload,
+    segment_view,
+)
+from tenstack.formats import Design, DesignFileError, dump_design, load_design  # noqa: E402
+from tenstack.segment import Segment  # noqa: E402
+from tenstack.singularity import alpha_sing, singularities  # noqa: E402
+
+PAPER = Segment(1.0, 1.0, 1.0, 1.0, 1.0)
+
+
+# ---------------------------------------------------------------- pure parts
+
+
+def _controls(**kw: float | str) -> Controls:
+    base = dict(h1=1.0, h2=1.0, h3=1.0, l1=1.0, l2=1.0, lam=1.0, plate_mode="l2", k1=1.0,
+                k2=1.0, free_length_ratio=0.4, alpha_deg=0.0, segments=3)
+    base.update(kw)
+    return Controls(**base)  # type: ignore[arg-type]
+
+
+def test_controls_make_the_design_with_l2_or_lambda():
+    d = _controls(l1=2.0, l2=0.7, lam=0.25).design()
+    assert d.segment.l2 == 0.7
+    d = _controls(l1=2.0, l2=0.7, lam=0.25, plate_mode="lambda").design()
+    assert d.segment.l2 == pytest.approx(0.5)
+    assert d.springs == Springs(1.0, 1.0, free_length_ratio=0.4)
+    with pytest.raises(ValueError, match="l1"):
+        _controls(l1=0.0).design()
+
+
+def test_controls_round_trip_through_a_design():
+    design = Design(Segment(0.2, 1.3, 0.4, 2.0, 0.6), Springs(2.0, 0.5, free_length_ratio=0.3))
+    c = controls_from_design(design)
+    assert c.design().segment == design.segment
+    assert c.design().springs == design.springs
+    # an absolute free length is shown as its ratio and gives the same l0
+    abs_design = Design(design.segment, Springs(1.0, 1.0, free_length=0.9))
+    c = controls_from_design(abs_design)
+    assert c.design().springs.l0(design.segment) == pytest.approx(0.9)
+
+
+def test_segment_view_shows_what_the_library_computes():
+    seg = Segment(1.0, 1.0, 1.0, 1.0, 0.5)  # the paper's unstable example (Fig. 3 right)
+    design = Design(seg, Springs())
+    view = segment_view(design, math.radians(10))
+    report = energy_report(seg, Springs())
+    assert view.alpha_sing == singularities(seg).alpha_sing == report.alpha_sing
+    assert not view.stable and "unstable" in view.verdict
+    mech, en = view.figures
+    limits = next(t for t in en.data if t.name == "singular limits")
+    assert max(x for x in limits.x if x is not None) == pytest.approx(
+        math.degrees(report.alpha_sing), abs=1e-12)
+    cur = next(t for t in en.data if t.name == "current")
+    assert cur.y[0] == pytest.approx(float(energy(seg, Springs(), math.radians(10))))
+    spine = next(t for t in mech.data if t.name == "spine")
+    pts = seg.points(math.radians(10))
+    np.testing.assert_allclose(np.c_[spine.x, spine.y], [pts[k] for k in ("a0", "b0", "c0", "d0")])
+    stable = segment_view(Design(Segment(0.0, 1.0, 0.0, 1.0, 1.0)), 0.0)  # Fig. 3 left
+    assert stable.stable
+
+
+def test_alpha_sing_map_is_the_batch_kernel_on_the_grid():
+    seg = Segment(0.5, 1.0, 0.5, 2.0, 1.0)
+    xs, ys, z = alpha_sing_map(seg, "l1", "h2", n=9)
+    assert z.shape == (9, 9)
+    j, i = 3, 7
+    assert z[j, i] == pytest.approx(float(alpha_sing(0.5, ys[j], 0.5, xs[i], 1.0)))
+    # lambda as an axis links l2 = lambda l1 (section 5)
+    xs, ys, z = alpha_sing_map(seg, "lambda", "h1", n=5)
+    assert z[2, 4] == pytest.approx(float(alpha_sing(ys[2], 1.0, 0.5, 2.0, xs[4] * 2.0)))
+    for bad in (("l2", "lambda"), ("h1", "h1"), ("h1", "k1")):
+        with pytest.raises(ValueError):
+            alpha_sing_map(seg, *bad)
+    fig = map_view(seg, "h1", "h3", n=5)
+    assert fig.data[1].x[0] == 0.5 and fig.data[1].y[0] == 0.5  # the current design
+
+
+def test_parse_upload_reads_the_design_file_format():
+    design = Design(Segment(0.3, 1.2, 0.3, 1.5, 0.75), Springs(1.0, 2.0, free_length_ratio=0.5))
+    text = dump_design(design)
+    url = "data:application/octet-stream;base64," + base64.b64encode(text.encode()).decode()
+    got, mode = parse_upload(url, "d.toml")
+    assert got.segment == design.segment and got.springs == design.springs and mode == "l2"
+    lam = "[segment]\nh1 = 0\nh2 = 1\nh3 = 0\nl1 = 2\nlambda = 0.5\n"
+    got, mode = parse_upload("data:;base64," + base64.b64encode(lam.encode()).decode())
+    assert mode == "lambda" and got.segment.l2 == 1.0
+    with pytest.raises(DesignFileError, match="unknown key"):
+        bad = "[segment]\nh1 = 0\nh2 = 1\nh3 = 0\nl1 = 2\nl3 = 1\n"
+        parse_upload("data:;base64," + base64.b64encode(bad.encode()).decode())
+    with pytest.raises(DesignFileError):
+        parse_upload("data:;base64,@@@")
+
+
+def test_app_has_the_stable_ids():
+    app = create_app()
+    layout = str(app.layout)
+    for key in ("alpha-sing-value", "stability-verdict", "mechanism-graph", "energy-graph",
+                "map-graph", "h1-slider", "lambda-slider", "k1-slider", "alpha-slider",
+                "upload-design", "save-design", "download-design", "segments-slider"):
+        assert f"'{key}'" in layout or f'"{key}"' in layout, key
+
+
+# ---------------------------------------------------------------- browser
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+CHROMEDRIVER = shutil.which("chromedriver") or (
+    "/usr/bin/chromedriver" if Path("/usr/bin/chromedriver").exists() else None)
+needs_browser = pytest.mark.skipif(
+    CHROMIUM is None or CHROMEDRIVER is None,
+    reason="needs Debian's chromium and chromedriver (apt-get install chromium chromium-driver)")
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+@pytest.fixture(scope="module")
+def server():
+    from werkzeug.serving import make_server
+
+    app = create_app()
+    srv = make_server("127.0.0.1", _free_port(), app.server, threaded=True)
+    thread = threading.Thread(target=srv.serve_forever, daemon=True)
+    thread.start()
+    yield f"http://127.0.0.1:{srv.server_port}/"
+    srv.shutdown()
+    thread.join(timeout=10)
+
+
+@pytest.fixture(scope="module")
+def downloads():
+    with tempfile.TemporaryDirectory(prefix="tenstack-dl-") as d:
+        yield Path(d)
+
+
+@pytest.fixture(scope="module")
+def browser(downloads):
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    opts = webdriver.ChromeOptions()
+    for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+                "--no-first-run", "--disable-background-networking",
+                "--disable-component-update", "--disable-sync", "--window-size=1500,1600"):
+        opts.add_argument(arg)
+    profile = tempfile.mkdtemp(prefix="tenstack-chromium-")
+    opts.add_argument(f"--user-data-dir={profile}")
+    opts.binary_location = CHROMIUM
+    opts.add_experimental_option("prefs", {"download.default_directory": str(downloads),
+                                           "download.prompt_for_download": False})
+    driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=opts)
+    driver.set_page_load_timeout(30)
+    yield driver
+    driver.quit()
+    shutil.rmtree(profile, ignore_errors=True)
+
+
+def _wait(driver, predicate, timeout: float = 20.0):
+    from selenium.webdriver.support.ui import WebDriverWait
+
+    return WebDriverWait(driver, timeout, poll_frequency=0.1).until(lambda d: predicate(d))
+
+
+def _text(driver, element_id: str) -> str:
+    return driver.find_element("id", element_id).text
+
+
+def _open(driver, url: str) -> str:
+    driver.get(url)
+    return _wait(driver, lambda d: _text(d, "alpha-sing-value") or False)
+
+
+def _trace(driver, graph: str, name: str) -> dict:
+    """A trace of a plotly graph as plotly.js holds it (decoded arrays)."""
+    script = ("const gd = document.querySelector(arguments[0] + ' .js-plotly-plot');"
+              "if (!gd || !gd._fullData) return null;"
+              "const t = gd._fullData.find(t => t.name === arguments[1]);"
+              "return t ? {x: Array.from(t.x), y: Array.from(t.y)} : null;")
+    return driver.execute_script(script, f"#{graph}", name)
+
+
+def _set_number(driver, slider_id: str, value: str) -> None:
+    """Type a value into a slider's number box (Dash 4 sliders have one) and leave it."""
+    from selenium.webdriver.common.keys import Keys
+
+    box = driver.find_element("css selector", f"#{slider_id} input")
+    box.send_keys(Keys.CONTROL, "a")
+    box.send_keys(value)
+    box.send_keys(Keys.TAB)
+
+
+def _slider_values(driver) -> dict[str, float]:
+    out = {}
+    for el in driver.find_elements("css selector", ".dash-slider-container"):
+        thumb = el.find_elements("css selector", "[role=slider]")
+        if thumb:
+            out[el.get_attribute("id")] = float(thumb[0].get_attribute("aria-valuenow"))
+    return out
+
+
+@pytest.mark.browser
+@needs_browser
+def test_browser_slider_changes_alpha_sing_and_plots(server, browser):
+    from selenium.webdriver.common.keys import Keys
+
+    first = _open(browser, server)
+    assert first == alpha_sing_text(singularities(PAPER).alpha_sing)  # 45 deg, section 3
+    # move the h1 slider with the keyboard: End sends it to its maximum (3)
+    thumb = browser.find_element("css selector", "#h1-slider [role=slider]")
+    thumb.send_keys(Keys.END)
+    shown = _wait(browser, lambda d: (t := _text(d, "alpha-sing-value")) != first and t)
+    seg = Segment(3.0, 1.0, 1.0, 1.0, 1.0)
+    expected = singularities(seg).alpha_sing
+    assert shown == alpha_sing_text(expected)
+    # the E(alpha) plot moved its singular limits there, and the drawing is the new design
+    _wait(browser, lambda d: (t := _trace(d, "energy-graph", "singular limits"))
+          and abs(max(v for v in t["x"] if v is not None) - math.degrees(expected)) < 1e-9)
+    spine = _wait(browser, lambda d: (t := _trace(d, "mechanism-graph", "spine"))
+                  and abs(t["y"][1] - 3.0) < 1e-12 and t)
+    pts = seg.points(0.0)
+    np.testing.assert_allclose(np.c_[spine["x"], spine["y"]],
+                               [pts[k] for k in ("a0", "b0", "c0", "d0")], atol=1e-12)
+    curve = _trace(browser, "energy-graph", "E")
+    np.testing.assert_allclose(curve["y"], energy(seg, Springs(), np.radians(curve["x"])),
+                               rtol=1e-9)
+
+
+@pytest.mark.browser
+@needs_browser
+def test_browser_number_boxes_set_design_and_alpha(server, browser):
+    first = _open(browser, server)
+    _set_number(browser, "l1-slider", "2.5")
+    shown = _wait(browser, lambda d: (t := _text(d, "alpha-sing-value")) != first and t)
+    seg = Segment(1.0, 1.0, 1.0, 2.5, 1.0)
+    assert shown == alpha_sing_text(singularities(seg).alpha_sing)
+    _set_number(browser, "alpha-slider", "20")
+    cur = _wait(browser, lambda d: (t := _trace(d, "energy-graph", "current"))
+                and abs(t["x"][0] - 20.0) < 1e-9 and t)
+    assert cur["y"][0] == pytest.approx(float(energy(seg, Springs(), math.radians(20))),
+                                        rel=1e-12)
+    report = energy_report(seg, Springs())
+    verdict = _text(browser, "stability-verdict")
+    assert ("stable from the home pose" in verdict) == report.stable_up_to_singularity
+    # the map marks the current design
+    mark = _wait(browser, lambda d: (t := _trace(d, "map-graph", "current design"))
+                 and abs(t["x"][0] - 2.5) < 1e-12 and t)
+    assert mark["y"][0] == 1.0  # default axes: x = l1, y = h2
+
+
+@pytest.mark.browser
+@needs_browser
+def test_browser_loads_and_saves_design_files(server, browser, downloads, tmp_path):
+    first = _open(browser, server)
+    design = Design(Segment(0.0, 1.5, 0.0, 2.0, 1.0), Springs(2.0, 2.0, free_length_ratio=0.3))
+    path = tmp_path / "upload.toml"
+    path.write_text(dump_design(design), encoding="utf-8")
+    browser.find_element("css selector", "#upload-design input[type=file]").send_keys(str(path))
+    shown = _wait(browser, lambda d: (t := _text(d, "alpha-sing-value")) != first and t)
+    assert shown == alpha_sing_text(singularities(design.segment).alpha_sing)
+    values = _slider_values(browser)
+    assert values["h2-slider"] == 1.5 and values["l1-slider"] == 2.0
+    assert values["k1-slider"] == 2.0 and values["free_length_ratio-slider"] == 0.3
+    assert "loaded upload.toml" in _text(browser, "file-status")
+    # save: the browser downloads a design file that reads back as the same design
+    browser.find_element("id", "save-design").click()
+    target = downloads / "design.toml"
+    _wait(browser, lambda d: target.exists() and target.stat().st_size > 0)
+    time.sleep(0.2)  # chromium renames the .crdownload when done; the file is complete now
+    back = load_design(target)
+    assert back.segment == design.segment and back.springs == design.springs
+    # a broken file is refused with a message and changes nothing
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[segment]\nh1 = 1\n", encoding="utf-8")
+    browser.find_element("css selector", "#upload-design input[type=file]").send_keys(str(bad))
+    _wait(browser, lambda d: "not loaded" in _text(d, "file-status"))
+    assert "missing key segment.h2" in _text(browser, "file-status")
+    assert _text(browser, "alpha-sing-value") == shown
