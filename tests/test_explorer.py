@@ -23,8 +23,8 @@ import pytest
 pytest.importorskip("dash")
 pytest.importorskip("plotly")
 
-from tenstack.energy import Springs, energy, energy_report  # noqa: E402
-from tenstack.explorer import (  # noqa: E402
+from tenstack.energy import Springs, energy, energy_report
+from tenstack.explorer import (
     Controls,
     alpha_sing_map,
     alpha_sing_text,
@@ -34,9 +34,9 @@ from tenstack.explorer import (  # noqa: E402
     parse_upload,
     segment_view,
 )
-from tenstack.formats import Design, DesignFileError, dump_design, load_design  # noqa: E402
-from tenstack.segment import Segment  # noqa: E402
-from tenstack.singularity import alpha_sing, singularities  # noqa: E402
+from tenstack.formats import Design, DesignFileError, dump_design, load_design
+from tenstack.segment import Segment
+from tenstack.singularity import alpha_sing, singularities
 
 PAPER = Segment(1.0, 1.0, 1.0, 1.0, 1.0)
 
