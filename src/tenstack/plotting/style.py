@@ -39,6 +39,16 @@ DPI = 200
 #: Line style of singular limits (matplotlib dash spec; the plotly backend maps it).
 SINGULAR_DASH = (0, (4, 2))
 
+#: Colour map of design-space maps (alpha_sing heat maps): a perceptually
+#: uniform one, readable in grey; matplotlib name and its plotly equivalent.
+COLORMAP = "viridis"
+PLOTLY_COLORSCALE = "Viridis"
+#: Verdict colours (stable / unstable) for badges and markers.
+STABLE_COLOR = "#2e7d32"
+UNSTABLE_COLOR = "#c62828"
+#: Colour of a traced path (the stack's tip) and of the current point on a curve.
+PATH_COLOR = ACCENT
+
 
 def rc() -> dict[str, Any]:
     """matplotlib rcParams of the tenstack style."""
