@@ -23,6 +23,7 @@ app = typer.Typer(
 
 # Registration: each module adds its commands to ``app`` when imported.
 from tenstack.cli import segment as _segment  # noqa: E402,F401
+from tenstack.cli import visual as _visual  # noqa: E402,F401
 
 
 def _one_line(message: str) -> str:

@@ -25,7 +25,7 @@ import tempfile
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import matplotlib
 import numpy as np
@@ -36,6 +36,10 @@ from numpy.typing import NDArray
 from tenstack.energy import Springs, energy, energy_report
 from tenstack.plotting import mpl, style
 from tenstack.segment import Segment
+from tenstack.stack import Stack, segment_names, world_points
+
+if TYPE_CHECKING:
+    from tenstack.statics import Trajectory
 
 #: Default frame count: a multiple of 4, so the sweep passes exactly through
 #: 0, +alpha_sing, 0 and -alpha_sing.
@@ -233,9 +237,96 @@ def segment_animation(segment: Segment, springs: Springs | None = None, *,
     return Animation(fig, frames, fps, draw)
 
 
-def stack_animation(*args: Any, **kwargs: Any) -> Animation:
-    """The stack following a command trajectory (needs :mod:`tenstack.statics`)."""
-    raise NotImplementedError("stack animation: tenstack.statics is not available yet")
+def stack_animation(stack: Stack, traj: Trajectory, *, show: str | None = None,
+                    fps: int = DEFAULT_FPS, size: Sequence[int] = DEFAULT_SIZE,
+                    title: str | None = None) -> Animation:
+    """The stack following a command trajectory, one frame per trajectory row.
+
+    ``traj`` comes from :func:`tenstack.statics.trajectory` (quasi-static
+    equilibria of the two-cable stack, section 6 of the paper's outlook).
+    Left: the stack to scale (frames of :mod:`tenstack.stack`) with the home
+    pose ghosted and the tip path traced so far. Right: the cable tensions
+    (``show="tension"``) or cable lengths (``show="length"``; default: what
+    the trajectory commands) along the path, a cursor at the current row,
+    snap-throughs marked, unstable rows shaded. Rows without an equilibrium
+    keep the last pose and say so.
+    """
+    rows = len(traj.commands)
+    frames, fps, (w, h) = _check(max(rows, 2), fps, size)
+    show = traj.mode if show is None else show
+    if show not in ("tension", "length"):
+        raise ValueError(f"show must be 'tension' or 'length', got {show!r}")
+    if not np.any(traj.ok):
+        raise ValueError(f"no equilibrium along the command path: {traj.reason}")
+    ok = np.asarray(traj.ok, dtype=bool)
+    # rows without an equilibrium keep the last pose reached (or the first one)
+    last = np.maximum.accumulate(np.where(ok, np.arange(rows), -1))
+    last = np.where(last < 0, int(np.argmax(ok)), last)
+    alphas = np.asarray(traj.alphas)[last]
+    tips = np.asarray(traj.tips)[:, :2]
+    values = np.asarray(traj.tensions if show == "tension" else traj.lengths, dtype=float)
+    x = np.arange(rows)
+    all_pts = [v for p in world_points(stack, alphas[ok]) for v in p.values()]
+    all_pts += [v for p in world_points(stack, np.zeros(stack.n)) for v in p.values()]
+
+    with style.use():
+        fig, (ax_m, ax_c) = mpl.new_figure(w / DPI, h / DPI, ncols=2,
+                                            gridspec_kw={"width_ratios": [1, 1.25]})
+        fig.set_dpi(DPI)
+        fig.subplots_adjust(left=0.04, right=0.98, bottom=0.14, top=0.86, wspace=0.22)
+        ghost = world_points(stack, np.zeros(stack.n))
+        for p in ghost:
+            mpl.draw_segment(ax_m, p, color=style.HOME_COLOR, alpha=0.3, cables=False)
+        mpl.fit_limits(ax_m, all_pts)
+        ax_m.set_xticks([])
+        ax_m.set_yticks([])
+        ax_m.grid(False)
+        for side in ("left", "bottom"):
+            ax_m.spines[side].set_visible(False)
+        (path,) = ax_m.plot([], [], color=style.PATH_COLOR, lw=style.LINE_WIDTH, zorder=4)
+        (tip,) = ax_m.plot([], [], "o", color=style.PATH_COLOR, ms=style.MARKER_SIZE * 1.6,
+                           zorder=5)
+        label = "tension" if show == "tension" else "cable length"
+        for j, name in enumerate(("left", "right")):
+            ax_c.plot(x, values[:, j], color=style.CABLE_COLORS[j], label=f"{name} {label}")
+        for i in np.flatnonzero(ok & ~np.asarray(traj.stable, dtype=bool)):
+            ax_c.axvspan(i - 0.5, i + 0.5, color=style.UNSTABLE_COLOR, alpha=style.BAND_ALPHA,
+                         lw=0)
+        for snap in traj.snaps:
+            ax_c.axvline(snap.step - 1 + snap.s, color=style.ACCENT, ls=style.SINGULAR_DASH,
+                         lw=style.THIN)
+        ax_c.set_xlim(-0.5, rows - 0.5)
+        ax_c.set_xlabel("step along the command path")
+        ax_c.set_ylabel(label)
+        ax_c.legend(loc="best", frameon=False)
+        ax_c.set_title(title or (f"{stack.n}-segment stack, {traj.mode} control"
+                                 + (f", {len(traj.snaps)} snap-through(s)" if traj.snaps
+                                    else "")), loc="left")
+        cursor = ax_c.axvline(0.0, color=style.SPINE_COLOR, lw=style.THIN, alpha=0.5)
+        (marks,) = ax_c.plot([], [], "o", color=style.SPINE_COLOR, ms=style.MARKER_SIZE * 1.4,
+                             zorder=5)
+        caption = ax_m.set_title("", loc="left")
+    scratch = _Scratch()
+    names = segment_names(stack.n)
+
+    def draw(i: int) -> None:
+        i = min(i, rows - 1)
+        scratch.clear()
+        scratch.collect(ax_m, lambda: mpl.draw_stack(ax_m, stack, alphas[i]))
+        done = ok[: i + 1]
+        path.set_data(tips[: i + 1][done, 0], tips[: i + 1][done, 1])
+        j = last[i]
+        tip.set_data([tips[j, 0]], [tips[j, 1]])
+        cursor.set_xdata([i, i])
+        marks.set_data([i, i], values[i] if ok[i] else [np.nan, np.nan])
+        if ok[i]:
+            angles = "  ".join(f"α{n} = {math.degrees(a):+.1f}°"
+                               for n, a in zip(names, alphas[i], strict=True))
+            caption.set_text(angles + ("" if traj.stable[i] else "  (unstable)"))
+        else:
+            caption.set_text("no equilibrium for this command")
+
+    return Animation(fig, frames, fps, draw)
 
 
 __all__ = [
