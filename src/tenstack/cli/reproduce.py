@@ -1,0 +1,89 @@
+"""``tenstack reproduce``: the whole paper recomputed, figures and report written."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from tenstack.cli import app
+from tenstack.cli.common import console, emit_json
+
+#: Where ``tenstack reproduce`` writes when no --out is given (relative to the cwd).
+DEFAULT_OUT = Path("tenstack-results")
+
+
+def progress_bar(quiet: bool) -> Progress:
+    """A rich progress bar on stderr (hidden with --quiet or when not a terminal)."""
+    err = Console(stderr=True)
+    return Progress(TextColumn("{task.description:<14}"), BarColumn(), TextColumn(
+        "{task.percentage:>3.0f}%"), TimeElapsedColumn(), console=err, transient=True,
+        disable=quiet or not err.is_terminal)
+
+
+@app.command("reproduce")
+def reproduce_cmd(
+    out: Annotated[Path, typer.Option("--out", help="output directory (created; files in it "
+                                      "are replaced atomically)")] = DEFAULT_OUT,
+    grid_points: Annotated[int, typer.Option(help="points per axis of the 4-D design grid "
+                                             "(h1, h2, l1, lambda)")] = 41,
+    lambdas: Annotated[int, typer.Option(help="values of lambda in the lambda study")] = 39,
+    l1_points: Annotated[int, typer.Option(help="l1 points per lambda in the study")] = 451,
+    figures: Annotated[bool, typer.Option(help="write Fig. 1-4 (PNG and PDF)")] = True,
+    json: Annotated[bool, typer.Option("--json", help="print a JSON summary")] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no progress bar")] = False,
+) -> None:
+    """Recompute every result and figure of the paper; say claim by claim if it holds.
+
+    Writes results.json (every number, radians), lambda_study.csv, fig1..fig4
+    (.png, .pdf), report.md and a self-contained report.html into --out
+    (default ./tenstack-results). Running it again rewrites the same files.
+    """
+    from tenstack.reproduce import Config, reproduce
+
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out exists and is not a directory: {out}")
+    cfg = Config(grid_points=grid_points, lambdas=lambdas,
+                 study_points=(11, 41, l1_points), figures=figures)
+    t0 = time.perf_counter()
+    with progress_bar(quiet or json) as bar:
+        tasks: dict[str, Any] = {}
+
+        def report(stage: str, done: int, total: int) -> None:
+            if stage not in tasks:
+                tasks[stage] = bar.add_task(stage, total=1.0)
+                for other, t in tasks.items():      # earlier stages are finished
+                    if other != stage:
+                        bar.update(t, completed=1.0)
+            frac = 1.0 if stage == "figures" and done else (done / total if total else 1.0)
+            if stage != "figures":
+                frac = min(1.0, frac)
+            bar.update(tasks[stage], completed=frac)
+
+        result = reproduce(out, cfg, progress=report)
+    seconds = time.perf_counter() - t0
+    claims = result.results["claims"]
+    if json:
+        emit_json({"out": str(out), "files": [str(p) for p in result.files],
+                   "seconds": seconds,
+                   "claims": [{k: c[k] for k in ("id", "verdict", "why")} for c in claims],
+                   "equations": [{k: e[k] for k in ("equation", "verdict")}
+                                 for e in result.results["equations"]]})
+        return
+    t = Table(title="Claims of the paper (details: report.md)", title_justify="left")
+    for col in ("claim", "verdict", "computed"):
+        t.add_column(col, justify="left")
+    colour = {"reproduced": "green", "differs": "red", "partly": "yellow"}
+    for c in claims:
+        t.add_row(f"({c['id']})", f"[{colour[c['verdict']]}]{c['verdict']}[/]", c["why"])
+    console.print(t)
+    eqs = result.results["equations"]
+    ok = sum(e["verdict"] == "reproduced" for e in eqs)
+    console.print(f"equations (1)-(13): {ok} of {len(eqs)} reproduced")
+    console.print(f"wrote {len(result.files)} files to {out}/ in {seconds:.1f} s "
+                  f"(open {out / 'report.html'})")
