@@ -33,6 +33,7 @@ from tenstack.explorer import (
     map_view,
     parse_upload,
     segment_view,
+    stack_view,
 )
 from tenstack.formats import Design, DesignFileError, dump_design, load_design
 from tenstack.segment import Segment
@@ -310,3 +311,42 @@ def test_browser_loads_and_saves_design_files(server, browser, downloads, tmp_pa
     _wait(browser, lambda d: "not loaded" in _text(d, "file-status"))
     assert "missing key segment.h2" in _text(browser, "file-status")
     assert _text(browser, "alpha-sing-value") == shown
+
+
+def test_stack_view_is_the_statics_equilibrium():
+    from tenstack import statics
+    from tenstack.stack import Stack, cable_lengths
+
+    design = Design(Segment(0.5, 1.0, 0.5, 2.0, 1.0), Springs())
+    view = stack_view(design, 3, "tension", (1.0, 0.0))
+    stack = Stack.regular(design.segment, 3, design.springs)
+    eq = statics.equilibrium(stack, tensions=(1.0, 0.0))
+    assert eq.success and view.stable == eq.stable
+    np.testing.assert_allclose(view.tip, eq.tip, atol=1e-9)
+    tip = next(t for t in view.figure.data if t.name == "tip")
+    assert (tip.x[0], tip.y[0]) == pytest.approx(tuple(eq.tip[:2]), abs=1e-9)
+    home = stack_view(design, 2, "length", (0.0, 0.0))
+    assert home.alphas == pytest.approx((0.0, 0.0), abs=1e-12)
+    assert "home" in home.readout
+    assert cable_lengths(Stack.regular(design.segment, 2), np.zeros(2))[0] == pytest.approx(
+        float(home.readout.split("cable lengths ")[1].split(",")[0]), abs=1e-4)
+    with pytest.raises(ValueError, match="mode"):
+        stack_view(design, 3, "angle", (0.0, 0.0))
+
+
+@pytest.mark.browser
+@needs_browser
+def test_browser_stack_tension_slider_moves_the_stack(server, browser):
+    from tenstack import statics
+    from tenstack.stack import Stack
+
+    _open(browser, server)
+    before = _wait(browser, lambda d: _trace(d, "stack-graph", "tip"))
+    _set_number(browser, "tension-left-slider", "0.1")
+    tip = _wait(browser, lambda d: (t := _trace(d, "stack-graph", "tip"))
+                and t["x"] != before["x"] and t)
+    eq = statics.equilibrium(Stack.regular(PAPER, 3, Springs()), tensions=(0.1, 0.0))
+    assert eq.success
+    assert (tip["x"][0], tip["y"][0]) == pytest.approx(tuple(eq.tip[:2]), abs=1e-8)
+    verdict = _text(browser, "stack-verdict")
+    assert verdict.startswith("stable" if eq.stable else "unstable")

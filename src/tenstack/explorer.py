@@ -24,7 +24,7 @@ import math
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -33,6 +33,9 @@ from tenstack.energy import Springs, energy, energy_report
 from tenstack.formats import Design, DesignFileError, dump_design, parse_design
 from tenstack.segment import Segment
 from tenstack.singularity import alpha_sing
+
+if TYPE_CHECKING:
+    import dash
 
 #: Slider ranges and steps of the design parameters (also the heat map's axes).
 #: They contain the paper's optimisation box (section 5, eq. 13).
@@ -340,7 +343,8 @@ def create_app(design: Design | None = None) -> Any:
         ], style={"display": "flex", "alignItems": "center", "gap": "6px"}),
         dcc.Graph(id="map-graph", config=graph_cfg, style={"height": "380px"}),
     )
-    stack_card = _card("Stack: cable actuation", *_stack_controls(start), id="stack-card")
+    stack_card = _card("Stack: two-cable actuation (tenstack.statics)", *_stack_controls(start),
+                       id="stack-card")
 
     app.layout = html.Div([
         html.Div([html.H1("tenstack explorer"),
@@ -454,26 +458,142 @@ def create_app(design: Design | None = None) -> Any:
     return app
 
 
+#: Slider ranges of the stack's cable commands: tensions, and length changes from home.
+STACK_RANGES: dict[str, tuple[float, float, float]] = {
+    "tension": (0.0, 5.0, 0.01),
+    "dlength": (-2.0, 0.5, 0.01),
+}
+#: Commands sampled on the straight path from rest to the set command (the tip path).
+STACK_PATH_STEPS = 25
+
+
+@dataclass(frozen=True)
+class StackView:
+    """What the explorer shows for the stack under one cable command."""
+
+    figure: Any
+    verdict: str
+    stable: bool
+    readout: str
+    tip: tuple[float, float, float] | None
+    alphas: tuple[float, ...] | None
+
+
+def stack_view(design: Design, segments: int, mode: str, command: tuple[float, float]
+               ) -> StackView:
+    """The stack's equilibrium for a command, reached quasi-statically from rest.
+
+    ``mode`` "tension": ``command`` = cable tensions (>= 0); "length": changes of
+    the cable lengths from their home lengths. The path from the rest command
+    to ``command`` is sampled (:data:`STACK_PATH_STEPS`) and followed with
+    :func:`tenstack.statics.trajectory`; its tips are the traced path.
+    """
+    from tenstack import statics
+    from tenstack.plotting import plotly as pp
+    from tenstack.stack import Stack, cable_lengths
+
+    stack = Stack.regular(design.segment, int(segments), design.springs)
+    home = cable_lengths(stack, np.zeros(stack.n))
+    u = np.asarray(command, dtype=float)
+    if mode == "tension":
+        start, target, smode = np.zeros(2), u, "tension"
+    elif mode == "length":
+        start, target, smode = home, home + u, "length"
+    else:
+        raise ValueError(f"stack mode must be 'tension' or 'length', got {mode!r}")
+    s = np.linspace(0.0, 1.0, STACK_PATH_STEPS)[:, None]
+    traj = statics.trajectory(stack, start + s * (target - start), mode=smode)  # type: ignore[arg-type]
+    ok = np.asarray(traj.ok, dtype=bool)
+    path = np.asarray(traj.tips)[ok, :2]
+    if not ok[-1]:
+        fig = pp.stack_figure(stack, np.zeros(stack.n), tip_path=path,
+                              title="Stack: no equilibrium for this command")
+        return StackView(fig, f"no equilibrium: {traj.reason}", False,
+                         f"home cable lengths {home[0]:.4f}, {home[1]:.4f}", None, None)
+    a = np.asarray(traj.alphas[-1], dtype=float)
+    tip = np.asarray(traj.tips[-1], dtype=float)
+    stable = bool(traj.stable[-1])
+    fig = pp.stack_figure(stack, a, tip_path=path, title="Stack (to scale), tip path from rest")
+    names = "ABCDEFGHIJ"
+    angles = ", ".join(f"α{names[i] if i < 10 else i} = {math.degrees(v):.2f}°"
+                       for i, v in enumerate(a))
+    ten, lens = traj.tensions[-1], traj.lengths[-1]
+    tip = tip + 0.0  # no "-0.0000" on display
+    readout = (f"tip x = {tip[0]:.4f}, y = {tip[1]:.4f}, θ = {math.degrees(tip[2]):.2f}°  ·  "
+               f"{angles}  ·  tensions {ten[0]:.4g}, {ten[1]:.4g}  ·  cable lengths "
+               f"{lens[0]:.4f}, {lens[1]:.4f} (home {home[0]:.4f}, {home[1]:.4f})")
+    snaps = len(traj.snaps)
+    verdict = ("stable equilibrium" if stable else "unstable equilibrium") + (
+        f", {snaps} snap-through(s) on the way" if snaps else "")
+    return StackView(fig, verdict, stable, readout, (float(tip[0]), float(tip[1]),
+                                                      float(tip[2])), tuple(float(v) for v in a))
+
+
 def _stack_controls(start: Controls) -> list[Any]:
     """The stack's controls (segments, command mode, two commands) and outputs."""
     from dash import dcc, html
 
-    return [
+    def slider(key: str, kind: str, label: str, hidden: bool) -> Any:
+        lo, hi, step = STACK_RANGES[kind]
+        return html.Div([
+            html.Label(label, htmlFor=f"{key}-slider", className="ts-label"),
+            dcc.Slider(id=f"{key}-slider", min=lo, max=hi, step=step, value=0.0,
+                       marks={lo: f"{lo:g}", 0.0: "0", hi: f"{hi:g}"}),
+        ], id=f"{key}-row", className="ts-row", style={"display": "none"} if hidden else {})
+
+    graph_cfg: Any = {"displaylogo": False, "responsive": True}
+    controls = html.Div([
         html.Div([
             html.Label("segments", htmlFor="segments-slider", className="ts-label"),
             dcc.Slider(id="segments-slider", min=1, max=MAX_SEGMENTS, step=1,
                        value=max(1, min(MAX_SEGMENTS, start.segments)),
                        marks={i: str(i) for i in range(1, MAX_SEGMENTS + 1)}),
         ], className="ts-row"),
-        html.Div(id="stack-body", children=html.Div(
-            "needs tenstack.statics (stack equilibrium), not available in this build",
-            id="stack-unavailable", className="ts-status")),
-    ]
+        dcc.RadioItems(id="stack-mode", value="tension", inline=True,
+                       options=[{"label": " tension control ", "value": "tension"},
+                                {"label": " length control", "value": "length"}]),
+        slider("tension-left", "tension", "left cable tension", False),
+        slider("tension-right", "tension", "right cable tension", False),
+        slider("dlength-left", "dlength", "left cable: length change from home", True),
+        slider("dlength-right", "dlength", "right cable: length change from home", True),
+        html.Span(id="stack-verdict", className="ts-verdict"),
+        html.Div(id="stack-readout", className="ts-readout"),
+    ])
+    return [controls, dcc.Graph(id="stack-graph", config=graph_cfg, style={"height": "400px"})]
 
 
-def _stack_callbacks(app: Any, design_inputs: list[Any], controls: Any) -> None:
-    """Wire the stack part (added when :mod:`tenstack.statics` is available)."""
-    return None
+def _stack_callbacks(app: dash.Dash, design_inputs: list[Any], controls: Any) -> None:
+    """Wire the stack part: mode switch and the equilibrium (:mod:`tenstack.statics`)."""
+    import dash
+    from dash import Input, Output
+
+    @app.callback(Output("tension-left-row", "style"), Output("tension-right-row", "style"),
+                  Output("dlength-left-row", "style"), Output("dlength-right-row", "style"),
+                  Input("stack-mode", "value"))
+    def _mode(mode: str) -> tuple[dict[str, str], ...]:
+        show: dict[str, str] = {}
+        hide = {"display": "none"}
+        return (show, show, hide, hide) if mode == "tension" else (hide, hide, show, show)
+
+    @app.callback(Output("stack-graph", "figure"), Output("stack-verdict", "children"),
+                  Output("stack-verdict", "className"), Output("stack-readout", "children"),
+                  *design_inputs, Input("segments-slider", "value"),
+                  Input("stack-mode", "value"), Input("tension-left-slider", "value"),
+                  Input("tension-right-slider", "value"), Input("dlength-left-slider", "value"),
+                  Input("dlength-right-slider", "value"))
+    def _stack(*values: Any) -> tuple[Any, ...]:
+        *design_values, segments, mode, t1, t2, d1, d2 = values
+        cmd = (t1, t2) if mode == "tension" else (d1, d2)
+        try:
+            if None in cmd or segments is None:
+                raise ValueError("every command needs a value")
+            design = controls(list(design_values), 0.0, segments).design()
+        except ValueError as exc:
+            nu = dash.no_update
+            return nu, f"invalid: {exc}", "ts-verdict ts-unstable", nu
+        view = stack_view(design, int(segments), mode, (float(cmd[0]), float(cmd[1])))
+        cls = "ts-verdict " + ("ts-stable" if view.stable else "ts-unstable")
+        return view.figure, view.verdict, cls, view.readout
 
 
 def serve(design: Design | None = None, port: int = 8050, open_browser: bool = True,

@@ -142,7 +142,7 @@ def mechanism_figure(segment: Segment, alpha: float, alpha_sing: float | None = 
     return fig
 
 
-def stack_figure(stack: Stack, alphas: Sequence[float], tip_path: ArrayLike | None = None,
+def stack_figure(stack: Stack, alphas: ArrayLike, tip_path: ArrayLike | None = None,
                  title: str | None = None, reach: float = math.pi / 2) -> go.Figure:
     """The stack at joint angles ``alphas`` to scale; optional tip path (n, 2)."""
     a = np.asarray(alphas, dtype=float)
