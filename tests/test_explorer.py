@@ -211,7 +211,9 @@ def _trace(driver, graph: str, name: str) -> dict:
     script = ("const gd = document.querySelector(arguments[0] + ' .js-plotly-plot');"
               "if (!gd || !gd._fullData) return null;"
               "const t = gd._fullData.find(t => t.name === arguments[1]);"
-              "return t ? {x: Array.from(t.x), y: Array.from(t.y)} : null;")
+              "if (!t) return null;"
+              "const z = t.z ? Array.from(t.z, r => Array.from(r)) : null;"
+              "return {x: Array.from(t.x), y: Array.from(t.y), z: z};")
     return driver.execute_script(script, f"#{graph}", name)
 
 
@@ -350,3 +352,35 @@ def test_browser_stack_tension_slider_moves_the_stack(server, browser):
     assert (tip["x"][0], tip["y"][0]) == pytest.approx(tuple(eq.tip[:2]), abs=1e-8)
     verdict = _text(browser, "stack-verdict")
     assert verdict.startswith("stable" if eq.stable else "unstable")
+
+
+@pytest.mark.browser
+@needs_browser
+def test_browser_taper_mode_and_map_axes(server, browser):
+    from tenstack.explorer import MAP_RESOLUTION, RANGES
+
+    first = _open(browser, server)
+    # give the platform as the taper lambda = l2/l1 (section 5) instead of l2
+    browser.find_element("css selector", "#plate-mode input[value=lambda]").click()
+    _wait(browser, lambda d: d.find_element("id", "lambda-row").is_displayed())
+    _set_number(browser, "lambda-slider", "0.5")
+    shown = _wait(browser, lambda d: (t := _text(d, "alpha-sing-value")) != first and t)
+    seg = Segment(1.0, 1.0, 1.0, 1.0, 0.5)
+    assert shown == alpha_sing_text(singularities(seg).alpha_sing)
+    assert "unstable" in _text(browser, "stability-verdict")  # Fig. 3 (right) of the paper
+    # put lambda on the map's x axis: the heat map is the batch kernel over it
+    browser.find_element("id", "map-x").click()
+    option = _wait(browser, lambda d: next((o for o in d.find_elements(
+        "css selector", "[role=option]") if o.text.strip() == "lambda"), None))
+    option.click()
+    lo, hi, _ = RANGES["lambda"]
+    heat = _wait(browser, lambda d: (t := _trace(d, "map-graph", "alpha_sing"))
+                 and abs(t["x"][-1] - hi) < 1e-12 and t)
+    xs = np.linspace(lo, hi, MAP_RESOLUTION)
+    np.testing.assert_allclose(heat["x"], xs, rtol=0, atol=1e-12)
+    j, i = 40, 60
+    h2 = heat["y"][j]
+    expected = math.degrees(float(alpha_sing(1.0, h2, 1.0, 1.0, xs[i] * 1.0)))
+    assert heat["z"][j][i] == pytest.approx(expected, abs=1e-9)
+    mark = _trace(browser, "map-graph", "current design")
+    assert mark["x"][0] == pytest.approx(0.5) and mark["y"][0] == pytest.approx(1.0)
