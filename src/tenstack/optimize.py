@@ -231,7 +231,7 @@ def grid_search(space: DesignSpace, objective: str = "alpha_sing", *,
     """
     springs = _energy.Springs() if springs is None else springs
     rule = tuple(tie_break)
-    tol_ = (DEFAULT_TOL if objective != "energy" else 0.0) if tol is None else float(tol)
+    tol_ = (DEFAULT_TOL if objective != "energy" else 1e-9) if tol is None else float(tol)
     _check(objective, target, tol_, chunk_size)
     total = space.size
     done = 0
@@ -294,7 +294,7 @@ def grid_search(space: DesignSpace, objective: str = "alpha_sing", *,
 def _threshold(objective: str, best: float, tol: float) -> float:
     # energy scores are -E_t: a relative tolerance keeps the meaning unit-free
     if objective == "energy":
-        return best - max(tol, 1e-9) * abs(best)
+        return best - tol * abs(best)
     return best - tol
 
 

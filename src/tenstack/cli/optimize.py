@@ -192,7 +192,8 @@ def _print(out: dict[str, Any], grid: Any, de: Any, deg: bool, csv: Path | None)
                      "pareto": "largest alpha_sing on the front"}[out["objective"]]
             console.print(f"{grid.evaluated:,} designs; {label} = {value}")
             what = "Pareto front" if out["objective"] == "pareto" else \
-                f"optimal set (within {grid.tolerance:g})"
+                f"optimal set (within {grid.tolerance:g}" + \
+                (" rad)" if out["objective"] == "alpha_sing" else " relative)")
             rows = [[n, f"{lo:.6g}", f"{hi:.6g}", f"{grid.best.get(n, float('nan')):.6g}"]
                     for n, (lo, hi) in grid.ranges.items() if n != "score"]
             table(f"{what}: {grid.optimal_count:,} designs", ["name", "min", "max",
