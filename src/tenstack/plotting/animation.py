@@ -149,6 +149,15 @@ def sweep(alpha_sing: float, frames: int, reach: float = 1.0) -> NDArray[np.floa
     return np.asarray(reach * alpha_sing * tri)
 
 
+def _margins(fig: Figure, w: int, h: int) -> None:
+    """Fixed margins in pixels (room for the tick labels and titles at any size).
+
+    A layout engine would move the axes as the per-frame texts change.
+    """
+    fig.subplots_adjust(left=12 / w, right=1 - 12 / w, bottom=min(0.4, 58 / h),
+                        top=max(0.6, 1 - 40 / h), wspace=0.25)
+
+
 def _degree_ticks(ax: Any, alpha_sing: float) -> None:
     """Label an axis of radians in degrees (display only; the data stay radians)."""
     from matplotlib.ticker import FuncFormatter, MultipleLocator
@@ -202,8 +211,7 @@ def segment_animation(segment: Segment, springs: Springs | None = None, *,
         fig, (ax_m, ax_e) = mpl.new_figure(w / DPI, h / DPI, ncols=2,
                                             gridspec_kw={"width_ratios": [1, 1.25]})
         fig.set_dpi(DPI)
-        # fixed margins: a layout engine would move the axes as the texts change
-        fig.subplots_adjust(left=0.04, right=0.98, bottom=0.14, top=0.86, wspace=0.18)
+        _margins(fig, w, h)
         mpl.draw_segment(ax_m, segment.points(0.0), color=style.HOME_COLOR, alpha=0.35,
                          cables=False)
         mpl.fit_limits(ax_m, all_pts.values())
@@ -214,14 +222,15 @@ def segment_animation(segment: Segment, springs: Springs | None = None, *,
             ax_m.spines[side].set_visible(False)
         mpl.energy_curve(ax_e, segment, springs, alpha_sing=a_s)
         _degree_ticks(ax_e, a_s)
-        verdict = ("stable up to the singular limits" if report.stable_up_to_singularity
-                   else f"home pose {report.home}")
-        ax_e.set_title(rf"$E(\alpha)$   $\alpha_\mathrm{{sing}}$ = {math.degrees(a_s):.2f}°"
-                       f"   {verdict}", loc="left")
+        verdict = ("stable to ±" + r"$\alpha_\mathrm{sing}$" if report.stable_up_to_singularity
+                   else f"home {report.home}" if report.home != "stable"
+                   else "not stable to the limits")
+        ax_e.set_title(rf"$E(\alpha)$,  $\alpha_\mathrm{{sing}}$ = {math.degrees(a_s):.2f}°,  "
+                       + verdict, loc="left")
         (marker,) = ax_e.plot([], [], "o", color=style.ACCENT, ms=style.MARKER_SIZE * 2,
                               zorder=5)
         cursor = ax_e.axvline(0.0, color=style.ACCENT, lw=style.THIN, alpha=0.5)
-        title = ax_m.set_title("", loc="left")
+        title = ax_m.set_title("", loc="left", fontsize=style.FONT_SIZE - 1)
     scratch = _Scratch()
     rho1, rho2 = segment.rho(alphas, 1), segment.rho(alphas, 2)
 
@@ -231,7 +240,7 @@ def segment_animation(segment: Segment, springs: Springs | None = None, *,
         scratch.collect(ax_m, lambda: mpl.draw_segment(ax_m, segment.points(a), labels=True))
         marker.set_data([a], [float(e_now[i])])
         cursor.set_xdata([a, a])
-        title.set_text(rf"$\alpha$ = {math.degrees(a):+6.1f}°   $\rho_1$ = {rho1[i]:.3f}   "
+        title.set_text(rf"$\alpha$ = {math.degrees(a):+.1f}°  $\rho_1$ = {rho1[i]:.3f}  "
                        rf"$\rho_2$ = {rho2[i]:.3f}")
 
     return Animation(fig, frames, fps, draw)
@@ -273,7 +282,7 @@ def stack_animation(stack: Stack, traj: Trajectory, *, show: str | None = None,
         fig, (ax_m, ax_c) = mpl.new_figure(w / DPI, h / DPI, ncols=2,
                                             gridspec_kw={"width_ratios": [1, 1.25]})
         fig.set_dpi(DPI)
-        fig.subplots_adjust(left=0.04, right=0.98, bottom=0.14, top=0.86, wspace=0.22)
+        _margins(fig, w, h)
         ghost = world_points(stack, np.zeros(stack.n))
         for p in ghost:
             mpl.draw_segment(ax_m, p, color=style.HOME_COLOR, alpha=0.3, cables=False)
@@ -299,13 +308,13 @@ def stack_animation(stack: Stack, traj: Trajectory, *, show: str | None = None,
         ax_c.set_xlabel("step along the command path")
         ax_c.set_ylabel(label)
         ax_c.legend(loc="best", frameon=False)
-        ax_c.set_title(title or (f"{stack.n}-segment stack, {traj.mode} control"
+        ax_c.set_title(title or (f"{traj.mode} control"
                                  + (f", {len(traj.snaps)} snap-through(s)" if traj.snaps
                                     else "")), loc="left")
         cursor = ax_c.axvline(0.0, color=style.SPINE_COLOR, lw=style.THIN, alpha=0.5)
         (marks,) = ax_c.plot([], [], "o", color=style.SPINE_COLOR, ms=style.MARKER_SIZE * 1.4,
                              zorder=5)
-        caption = ax_m.set_title("", loc="left")
+        caption = ax_m.set_title("", loc="left", fontsize=style.FONT_SIZE - 1)
     scratch = _Scratch()
     names = segment_names(stack.n)
 
@@ -320,7 +329,7 @@ def stack_animation(stack: Stack, traj: Trajectory, *, show: str | None = None,
         cursor.set_xdata([i, i])
         marks.set_data([i, i], values[i] if ok[i] else [np.nan, np.nan])
         if ok[i]:
-            angles = "  ".join(f"α{n} = {math.degrees(a):+.1f}°"
+            angles = "  ".join(f"α{n} {math.degrees(a):+.1f}°"
                                for n, a in zip(names, alphas[i], strict=True))
             caption.set_text(angles + ("" if traj.stable[i] else "  (unstable)"))
         else:
