@@ -9,6 +9,7 @@ page shows is what the library computes for that design.
 from __future__ import annotations
 
 import base64
+import json
 import math
 import shutil
 import socket
@@ -384,3 +385,79 @@ def test_browser_taper_mode_and_map_axes(server, browser):
     assert heat["z"][j][i] == pytest.approx(expected, abs=1e-9)
     mark = _trace(browser, "map-graph", "current design")
     assert mark["x"][0] == pytest.approx(0.5) and mark["y"][0] == pytest.approx(1.0)
+
+
+def _find_props(node, component_id):
+    """The props of the component with ``component_id`` in a Dash layout (JSON)."""
+    if isinstance(node, dict):
+        props = node.get("props", {})
+        if isinstance(props, dict) and props.get("id") == component_id:
+            return props
+        children = list(node.values())
+    elif isinstance(node, list):
+        children = node
+    else:
+        return None
+    for child in children:
+        found = _find_props(child, component_id)
+        if found is not None:
+            return found
+    return None
+
+
+def test_cli_explore_serves_on_localhost(tmp_path):
+    """``tenstack explore --no-browser`` serves the page on 127.0.0.1 until stopped."""
+    import subprocess
+    import sys
+    import urllib.request
+
+    design = tmp_path / "d.toml"
+    design.write_text(dump_design(Design(Segment(0.0, 1.0, 0.0, 1.0, 1.0))), encoding="utf-8")
+    port = _free_port()
+    proc = subprocess.Popen([sys.executable, "-m", "tenstack", "explore", "--no-browser",
+                             "--port", str(port), "--design", str(design)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 60
+        page = None
+        while time.monotonic() < deadline and proc.poll() is None:
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=2) as r:
+                    page = r.read().decode()
+                break
+            except OSError:
+                time.sleep(0.2)
+        assert page is not None and "tenstack explorer" in page, proc.stderr.read()
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/_dash-layout", timeout=5) as r:
+            layout = json.loads(r.read().decode())
+        # the design file given on the command line is what the page starts from
+        props = _find_props(layout, "h1-slider")
+        assert props is not None and props["value"] == 0.0
+        assert _find_props(layout, "h2-slider")["value"] == 1.0
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["explore", "--no-browser", "--design", "missing.toml"], "not found"),
+    (["explore", "--no-browser", "--port", "0"], "--port"),
+])
+def test_cli_explore_errors_are_one_line(tmp_path, monkeypatch, capsys, args, message):
+    from tenstack.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+
+
+def test_cli_explore_refuses_a_busy_port(capsys):
+    from tenstack.cli import main
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen()
+        assert main(["explore", "--no-browser", "--port", str(s.getsockname()[1])]) == 2
+    err = capsys.readouterr().err
+    assert "cannot serve on 127.0.0.1" in err and err.count("\n") == 1
