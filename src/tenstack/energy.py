@@ -111,10 +111,18 @@ def energy(segment: Segment, springs: Springs, alpha: ArrayLike, order: int = 0,
     return total
 
 
+def closed_integral_rho_squared(K: float, P: float, R: float, a: float, sin_a: float,
+                                sin_2a: float) -> float:
+    """int_{-a}^{a} (K + P cos + Q sin + R cos 2 + S sin 2) d alpha = 2aK + 2P sin a
+    + R sin 2a (the sine terms are odd). Plain scalar math, so numba can jit it;
+    the sines are passed in so a batch kernel can get them without libm calls."""
+    return 2 * a * K + 2 * P * sin_a + R * sin_2a
+
+
 def integral_rho_squared(segment: Segment, a: float, loop: int = 1) -> float:
     """int_{-a}^{a} rho_loop^2 d alpha, closed form (the sine terms are odd)."""
     K, P, _Q, R, _S = loop_coefficients(*segment.params, loop=loop)
-    return float(2 * a * K + 2 * P * math.sin(a) + R * math.sin(2 * a))
+    return float(closed_integral_rho_squared(K, P, R, a, math.sin(a), math.sin(2 * a)))
 
 
 def integral_rho(segment: Segment, a: float) -> float:

@@ -1,0 +1,257 @@
+"""Batch kernels for design sweeps: the total energy E_t of many designs at once.
+
+alpha_sing's batch kernel lives with the rest of the singularity code
+(:func:`tenstack.singularity.alpha_sing`); this module adds the paper's total
+energy (section 4),
+
+    E_t = int_{-a}^{a} E d alpha,   a = alpha_sing,
+        = 1/2 (k1 + k2) (int rho1^2 - 2 l0 int rho1 + 2 a l0^2),
+
+because int rho1^2 = int rho2^2 (closed form,
+:func:`tenstack.energy.closed_integral_rho_squared`) and int rho1 = int rho2
+over the symmetric interval (rho2(alpha) = rho1(-alpha)). Only int rho1 needs
+quadrature. With t = tan(alpha/2), rho1^2 = Q(t) / (1 + t^2)^2 where Q is
+:func:`tenstack.rootfinding.half_angle_quartic` of rho1^2's coefficients
+(:func:`tenstack.segment.rho_squared_coefficients`), and d alpha =
+2 dt / (1 + t^2), so
+
+    int_{-a}^{a} rho1 d alpha = int_0^T 2 (sqrt Q(t) + sqrt Q(-t)) / (1 + t^2)^2 dt,
+    T = tan(a/2) <= 1:
+
+no trigonometric function inside the integral, one square root per node.
+
+Accuracy where it is hard: inside (-a, a) rho1 is monotone (its critical
+points are the singular angles), so a near-kink (rho1 -> 0, a near-double
+zero of Q) can only sit at an end, t = T after folding. The kernel grades its
+mesh towards t = T by the distance to the nearest zero of Q (estimated from
+the local quadratic model at each end): panels [0, 1/2], [1/2, 3/4], ... of T,
+the last no longer than that distance, 10-point Gauss on each. Tests compare
+with mpmath's tanh-sinh quadrature on random and near-kink designs.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from tenstack import rootfinding
+from tenstack.energy import PAPER_FREE_LENGTH_RATIO, closed_integral_rho_squared, integral_rho
+from tenstack.segment import Segment, check_design, home_length, rho_squared_coefficients
+
+FloatArray = NDArray[np.float64]
+
+# Gauss-Kronrod 21 on [-1, 1] (QUADPACK's qk21, as in scipy.integrate): Kronrod
+# nodes and weights, and the weights of the embedded 10-point Gauss rule on
+# the odd-numbered Kronrod nodes (0 elsewhere). tests/test_kernels.py checks
+# the exactness degrees (31 and 19).
+_XK = np.array([
+    0.9956571630258081, 0.9739065285171717, 0.9301574913557082, 0.8650633666889845,
+    0.7808177265864169, 0.6794095682990244, 0.5627571346686047, 0.4333953941292472,
+    0.2943928627014602, 0.14887433898163122, 0.0])
+_WK = np.array([
+    0.011694638867371874, 0.032558162307964725, 0.054755896574351995, 0.07503967481091996,
+    0.0931254545836976, 0.10938715880229764, 0.12349197626206584, 0.13470921731147334,
+    0.14277593857706009, 0.14773910490133849, 0.1494455540029169])
+_WG = np.array([
+    0.0, 0.06667134430868714, 0.0, 0.14945134915058053, 0.0, 0.21908636251598224, 0.0,
+    0.26926671930999674, 0.0, 0.2955242247147533, 0.0])
+#: All 21 nodes and weights on [-1, 1], in a fixed order (results do not
+#: depend on threads or blocks: every design sums its nodes in this order).
+GK_NODES = np.concatenate([-_XK[:-1], _XK[::-1]])
+GK_WEIGHTS = np.concatenate([_WK[:-1], _WK[::-1]])
+G_WEIGHTS = np.concatenate([_WG[:-1], _WG[::-1]])
+
+#: The 10-point Gauss rule embedded in it.
+G10_NODES = GK_NODES[G_WEIGHTS > 0]
+G10_WEIGHTS = G_WEIGHTS[G_WEIGHTS > 0]
+#: Most panels of the graded mesh (the last one is T 2^-(n-1) long).
+_MAX_PANELS = 50
+#: Designs per block of the lock-step quadrature.
+_BLOCK = 256
+
+_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+_coefficients = _jit(rho_squared_coefficients)
+_closed = _jit(closed_integral_rho_squared)
+
+
+@_jit
+def _folded(c0: float, c1: float, c2: float, c3: float, c4: float, t: float) -> float:
+    """(sqrt Q(t) + sqrt Q(-t)) / (1 + t^2)^2: 1/2 the integrand of int rho1 in t.
+
+    Q is split into its even and odd parts so both signs share the work;
+    rounding can make Q a hair negative at a kink, where rho = 0: clamp.
+    """
+    t2 = t * t
+    even = (c4 * t2 + c2) * t2 + c0
+    odd = t * (c3 * t2 + c1)
+    s = 1.0 + t2
+    return (math.sqrt(max(even + odd, 0.0)) + math.sqrt(max(even - odd, 0.0))) / (s * s)
+
+
+@_jit
+def _kink_distance(c0: float, c1: float, c2: float, c3: float, c4: float, T: float) -> float:
+    """Distance from t = T to the nearest zero of Q(t) or of Q(-t), from the
+    local quadratic model q0 + q1 d + q2 d^2 of each at the end (the only
+    place rho can come near zero, see the module docstring)."""
+    best = math.inf
+    for sgn in (1.0, -1.0):
+        t = sgn * T
+        q0 = (((c4 * t + c3) * t + c2) * t + c1) * t + c0
+        q1 = abs(((4.0 * c4 * t + 3.0 * c3) * t + 2.0 * c2) * t + c1)
+        q2 = (6.0 * c4 * t + 3.0 * c3) * t + c2
+        q0 = max(q0, 0.0)
+        disc = q1 * q1 - 4.0 * q0 * q2
+        if disc < 0.0:
+            d = math.sqrt(q0 / q2)  # a complex pair: |d|^2 = q0 / q2
+        else:
+            d = 2.0 * q0 / (q1 + math.sqrt(disc)) if q1 + math.sqrt(disc) > 0.0 else math.inf
+        best = min(best, d)
+    return best
+
+
+@_jit
+def _panel_sums(C: FloatArray, idx: NDArray[np.int64], na: int, lo: float, hi_inner: float,
+                panels: NDArray[np.int64], p: int, xs: FloatArray, ws: FloatArray,
+                acc: FloatArray, work: FloatArray) -> None:
+    """Add panel p's Gauss sum to acc[j] for the na designs j = idx[:na].
+
+    Gathers the active designs into ``work`` first, so the node loop runs
+    over contiguous designs and vectorizes (no reduction inside it). A
+    design's last panel ends at 1 instead of ``hi_inner``.
+    """
+    for k in range(na):
+        j = idx[k]
+        T = C[5, j]
+        hi = 1.0 if panels[j] == p + 1 else hi_inner
+        work[0, k], work[1, k], work[2, k] = C[0, j], C[1, j], C[2, j]
+        work[3, k], work[4, k] = C[3, j], C[4, j]
+        work[5, k] = 0.5 * (hi - lo) * T  # half-width
+        work[6, k] = 0.5 * (hi + lo) * T  # midpoint
+        work[7, k] = 0.0
+    for q in range(xs.size):
+        x = xs[q]
+        w = ws[q]
+        for k in range(na):
+            half = work[5, k]
+            work[7, k] += w * half * _folded(work[0, k], work[1, k], work[2, k], work[3, k],
+                                             work[4, k], work[6, k] + half * x)
+    for k in range(na):
+        acc[idx[k]] += work[7, k]
+
+
+@numba.njit(cache=True, parallel=True, error_model="numpy")
+def _total_energy_kernel(h1: FloatArray, h2: FloatArray, h3: FloatArray, l1: FloatArray,
+                         l2: FloatArray, a: FloatArray, k1: FloatArray, k2: FloatArray,
+                         l0: FloatArray, xs: FloatArray, ws: FloatArray,
+                         out: FloatArray) -> None:
+    """E_t of every design into ``out``.
+
+    int_0^T 2 F dt on a mesh graded towards t = T: panels [0, 1/2], [1/2, 3/4],
+    ..., [1 - 2^-(k-1), 1] (in units of T), 10-point Gauss on each, with k
+    chosen so the last panel is no longer than the distance to the nearest
+    zero of Q: every panel then sees its nearest singularity at least one
+    panel length away (Gauss-10 error ~ 4.6^-20 of the panel's share).
+    Each design sums its panels in order and each panel's nodes in order,
+    so the result does not depend on the block or thread it ran in.
+    """
+    n = out.size
+    for blk in numba.prange((n + _BLOCK - 1) // _BLOCK):
+        s0 = blk * _BLOCK
+        m = min(n, s0 + _BLOCK) - s0
+        C = np.empty((7, _BLOCK))
+        work = np.empty((8, _BLOCK))
+        acc = np.zeros(_BLOCK)
+        panels = np.zeros(_BLOCK, np.int64)
+        idx = np.empty(_BLOCK, np.int64)
+        most = 0
+        for j in range(m):
+            i = s0 + j
+            K, P, Q, R, S = _coefficients(h1[i], h2[i], h3[i], l1[i], l2[i])
+            c0, c1, c2, c3, c4 = rootfinding._half_angle_quartic(K, P, Q, R, S, False)
+            T = math.tan(0.5 * a[i])
+            C[0, j], C[1, j], C[2, j], C[3, j], C[4, j], C[5, j] = c0, c1, c2, c3, c4, T
+            # sin a and sin 2a from t = tan(a/2): rational, no further libm call
+            u = 1.0 + T * T
+            sin_a = 2.0 * T / u
+            C[6, j] = _closed(K, P, R, a[i], sin_a, 2.0 * sin_a * (1.0 - T * T) / u)
+            if T > 0.0 and l0[i] != 0.0:
+                dist = _kink_distance(c0, c1, c2, c3, c4, T)
+                k = 1
+                while k < _MAX_PANELS and 0.5 ** (k - 1) * T > dist:
+                    k += 1
+                panels[j] = k
+                most = max(most, k)
+        lo = 0.0
+        for p in range(most):
+            na = 0
+            for j in range(m):
+                if panels[j] > p:
+                    idx[na] = j
+                    na += 1
+            hi = 1.0 - 0.5 ** (p + 1)
+            _panel_sums(C, idx, na, lo, hi, panels, p, xs, ws, acc, work)
+            lo = hi
+        for j in range(m):
+            i = s0 + j
+            irho = 2.0 * acc[j]
+            out[i] = 0.5 * (k1[i] + k2[i]) * (C[6, j] - 2.0 * l0[i] * irho
+                                              + 2.0 * a[i] * l0[i] * l0[i])
+
+
+def total_energy(h1: ArrayLike, h2: ArrayLike, h3: ArrayLike, l1: ArrayLike, l2: ArrayLike,
+                 *, alpha_sing: ArrayLike | None = None, k1: ArrayLike = 1.0,
+                 k2: ArrayLike = 1.0, free_length_ratio: ArrayLike | None = None,
+                 free_length: ArrayLike | None = None) -> FloatArray:
+    """E_t = int_{-alpha_sing}^{alpha_sing} E d alpha (section 4, eq. 9) for a batch.
+
+    Broadcasts like numpy. ``alpha_sing`` defaults to
+    :func:`tenstack.singularity.alpha_sing` of the designs; the free length is
+    ``free_length`` or ``free_length_ratio`` (default the paper's 0.4) times
+    the home length. Agrees with :func:`tenstack.energy.total_energy` to
+    about 1e-12 relative (tests check 1e-10 against mpmath).
+    """
+    from tenstack.singularity import alpha_sing as _alpha_sing
+
+    if free_length is not None and free_length_ratio is not None:
+        raise ValueError("give free_length or free_length_ratio, not both")
+    params = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64)
+                                   for v in (h1, h2, h3, l1, l2)))
+    check_design(*params)
+    a = _alpha_sing(*params) if alpha_sing is None else np.asarray(alpha_sing, np.float64)
+    ka, kb = np.asarray(k1, np.float64), np.asarray(k2, np.float64)
+    for name, k in (("k1", ka), ("k2", kb)):
+        if np.any(~np.isfinite(k) | (k < 0)):
+            raise ValueError(f"{name} must be finite and >= 0")
+    if free_length is not None:
+        l0 = np.asarray(free_length, np.float64)
+        if np.any(~np.isfinite(l0) | (l0 < 0)):
+            raise ValueError("free_length must be finite and >= 0")
+    else:
+        r = np.asarray(PAPER_FREE_LENGTH_RATIO if free_length_ratio is None
+                       else free_length_ratio, np.float64)
+        if np.any(~np.isfinite(r) | (r < 0) | (r > 1)):
+            raise ValueError("free_length_ratio must lie in [0, 1]")
+        l0 = r * home_length(*params)
+    if np.any(~np.isfinite(a) | (a < 0) | (a > math.pi / 2 + 1e-12)):
+        raise ValueError("alpha_sing must lie in [0, pi/2]")
+    arrays = np.broadcast_arrays(*params, a, ka, kb, l0)
+    shape = arrays[0].shape
+    flat = [np.ascontiguousarray(x, dtype=np.float64).ravel() for x in arrays]
+    out = np.empty(flat[0].size)
+    if out.size:
+        _total_energy_kernel(*flat, G10_NODES, G10_WEIGHTS, out)  # type: ignore[call-arg]
+    for i in np.flatnonzero(~np.isfinite(out)):
+        seg = Segment(*(float(x[i]) for x in flat[:5]))
+        ai, l0i = float(flat[5][i]), float(flat[8][i])
+        k, p, _q, r_, _s = rho_squared_coefficients(*seg.params)
+        irho = integral_rho(seg, ai) if l0i != 0 else 0.0
+        out[i] = 0.5 * (flat[6][i] + flat[7][i]) * (
+            closed_integral_rho_squared(k, p, r_, ai, math.sin(ai), math.sin(2 * ai))
+            - 2 * l0i * irho + 2 * ai * l0i * l0i)
+    return out.reshape(shape)
+
+
+__all__ = ["G10_NODES", "G10_WEIGHTS", "GK_NODES", "GK_WEIGHTS", "G_WEIGHTS", "total_energy"]
