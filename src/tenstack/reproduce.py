@@ -112,22 +112,15 @@ def _f(x: Any) -> Any:
 
 
 class _Stages:
-    """Progress over named stages (weights are rough seconds)."""
+    """Progress of named stages: each reports its own (done, total)."""
 
-    def __init__(self, progress: Progress | None, weights: dict[str, int]) -> None:
-        self.progress, self.weights = progress, weights
-        self.total = sum(weights.values())
-        self.base = 0
+    def __init__(self, progress: Progress | None) -> None:
+        self.progress = progress
 
     def sub(self, stage: str) -> Callable[[int, int], None]:
-        w = self.weights[stage]
-        base = self.base
-        self.base += w
-
         def report(done: int, total: int) -> None:
             if self.progress is not None:
-                frac = done / total if total else 1.0
-                self.progress(stage, base + round(w * 1000 * frac) // 1000, self.total)
+                self.progress(stage, done, total)
         report(0, 1)
         return report
 
@@ -545,8 +538,7 @@ def compute(cfg: Config | None = None, progress: Progress | None = None) -> dict
     """Every number of the reproduction, as one JSON-ready dict (radians)."""
     cfg = Config() if cfg is None else cfg
     springs = Springs(cfg.k, cfg.k, free_length_ratio=cfg.free_length_ratio)
-    stages = _Stages(progress, {"equations": 1, "grid search": 3, "global search": 1,
-                                "lambda study": 8})
+    stages = _Stages(progress)
     stages.sub("equations")(0, 1)
     eqs = check_equations(cfg.seed)
     example = check_singular_example()
@@ -569,7 +561,7 @@ def compute(cfg: Config | None = None, progress: Progress | None = None) -> dict
     claims = evaluate_claims(search, study, cfg)
     eq12 = {"equation": "(12)", "statement": "f(x) = alpha_sing -> max",
             "max_relative_error": None, "paper_value": "pi/2",
-            "computed": grid.best_value, "global": glob.value,
+            "computed": f"{grid.best_value:.15f}", "global": glob.value,
             "verdict": _verdict(abs(grid.best_value - HALF_PI) <= cfg.tol
                                 and bool(search["agree"])),
             "note": "grid and differential evolution agree"}

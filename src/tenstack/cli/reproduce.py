@@ -60,10 +60,7 @@ def reproduce_cmd(
                 for other, t in tasks.items():      # earlier stages are finished
                     if other != stage:
                         bar.update(t, completed=1.0)
-            frac = 1.0 if stage == "figures" and done else (done / total if total else 1.0)
-            if stage != "figures":
-                frac = min(1.0, frac)
-            bar.update(tasks[stage], completed=frac)
+            bar.update(tasks[stage], completed=min(1.0, done / total) if total else 1.0)
 
         result = reproduce(out, cfg, progress=report)
     seconds = time.perf_counter() - t0
