@@ -36,6 +36,7 @@ from numpy.typing import NDArray
 from tenstack.energy import Springs, energy, energy_report
 from tenstack.plotting import mpl, style
 from tenstack.segment import Segment
+from tenstack.singularity import singularities
 from tenstack.stack import Stack, segment_names, world_points
 
 if TYPE_CHECKING:
@@ -167,6 +168,9 @@ def _degree_ticks(ax: Any, alpha_sing: float) -> None:
     ax.xaxis.set_major_locator(MultipleLocator(math.radians(step)))
     ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _pos: f"{math.degrees(x):.0f}°"))
     ax.set_xlabel("α")
+
+
+_BEYOND = r"  beyond $\alpha_\mathrm{sing}$"
 
 
 class _Scratch:
@@ -314,9 +318,14 @@ def stack_animation(stack: Stack, traj: Trajectory, *, show: str | None = None,
         cursor = ax_c.axvline(0.0, color=style.SPINE_COLOR, lw=style.THIN, alpha=0.5)
         (marks,) = ax_c.plot([], [], "o", color=style.SPINE_COLOR, ms=style.MARKER_SIZE * 1.4,
                              zorder=5)
-        caption = ax_m.set_title("", loc="left", fontsize=style.FONT_SIZE - 1)
+        # one line per segment inside the drawing: it never runs into the other panel
+        caption = ax_m.text(0.0, 1.0, "", transform=ax_m.transAxes, ha="left", va="top",
+                            fontsize=style.FONT_SIZE - 1.5, color=style.SPINE_COLOR,
+                            linespacing=1.25, zorder=6)
+        status = ax_m.set_title("", loc="left", fontsize=style.FONT_SIZE - 1)
     scratch = _Scratch()
     names = segment_names(stack.n)
+    limits = [singularities(seg).alpha_sing for seg in stack.segments]  # section 3
 
     def draw(i: int) -> None:
         i = min(i, rows - 1)
@@ -328,12 +337,13 @@ def stack_animation(stack: Stack, traj: Trajectory, *, show: str | None = None,
         tip.set_data([tips[j, 0]], [tips[j, 1]])
         cursor.set_xdata([i, i])
         marks.set_data([i, i], values[i] if ok[i] else [np.nan, np.nan])
-        if ok[i]:
-            angles = "  ".join(f"α{n} {math.degrees(a):+.1f}°"
-                               for n, a in zip(names, alphas[i], strict=True))
-            caption.set_text(angles + ("" if traj.stable[i] else "  (unstable)"))
+        caption.set_text("\n".join(
+            f"α{n} {math.degrees(a):+.1f}°" + (_BEYOND if abs(a) > lim else "")
+            for n, a, lim in zip(names, alphas[i], limits, strict=True)))
+        if not ok[i]:
+            status.set_text("no equilibrium for this command")
         else:
-            caption.set_text("no equilibrium for this command")
+            status.set_text("stable equilibrium" if traj.stable[i] else "unstable equilibrium")
 
     return Animation(fig, frames, fps, draw)
 
