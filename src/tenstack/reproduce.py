@@ -187,7 +187,7 @@ def check_equations(seed: int = 0, n: int = 2000) -> list[dict[str, Any]]:
     d1, d2 = _paper_d1_d2(h1, h2, h3, l1, l2, a)
     add("(4)", "d1 as printed", np.hypot(p["d1"][..., 0] - d1[0], p["d1"][..., 1] - d1[1]), size)
     add("(5)", "d2 as printed", np.hypot(p["d2"][..., 0] - d2[0], p["d2"][..., 1] - d2[1]), size)
-    add("(6)", "rho_i = ||a_i - d_i||",
+    add("(6)", "rho_i = norm(a_i - d_i)",
         np.abs(rho(h1, h2, h3, l1, l2, a, 1) - np.hypot(*(p["a1"] - p["d1"]).T))
         + np.abs(rho(h1, h2, h3, l1, l2, a, 2) - np.hypot(*(p["a2"] - p["d2"]).T)), size)
     r1 = (d1[0] + l1) ** 2 + d1[1] ** 2            # eq. (7) as printed

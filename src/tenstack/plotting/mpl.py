@@ -322,5 +322,13 @@ def figure_lambda_study(study: Mapping[str, Any], rule: str = "largest_l1") -> F
         ax.set_ylabel(r"energy ($k = 1$)")
         ax.set_title("stability of the optimal designs")
         ax.legend(frameon=False, loc="upper right")
+        # where the widest optimal segment stops at the bound l1 < 4.5
+        clipped = [r["lambda"] for r in rows if r.get("l1_sup_clipped_by_bound")]
+        if clipped:
+            for a in axes:
+                a.axvline(max(clipped), color=style.SINGULAR_COLOR, ls=":", lw=style.THIN)
+            axes[0].annotate(r"$l_1 < 4.5$ bound", (max(clipped), 4.5), xytext=(4, -2),
+                             textcoords="offset points", va="top",
+                             fontsize=style.FONT_SIZE - 2, color=style.SPINE_COLOR)
         fig.tight_layout()
     return fig
