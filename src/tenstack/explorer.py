@@ -305,8 +305,8 @@ def create_app(design: Design | None = None) -> Any:
     )
     file_card = _card(
         "Design file (TOML)",
-        dcc.Upload(id="upload-design", children=html.Div("Load: drop or click to choose a "
-                                                         ".toml design file"),
+        dcc.Upload(id="upload-design", accept=".toml,text/plain",
+                   children=html.Div("Load: drop or click to choose a .toml design file"),
                    className="ts-upload", multiple=False),
         html.Div([html.Button("Save design (.toml)", id="save-design", n_clicks=0,
                               className="ts-button")], style={"marginTop": "6px"}),
@@ -340,6 +340,10 @@ def create_app(design: Design | None = None) -> Any:
             html.Label("  y ", className="ts-label"),
             dcc.Dropdown(id="map-y", value="h2", clearable=False, options=list(MAP_AXES),
                          style={"width": "110px", "display": "inline-block"}),
+            html.Label("  grid ", className="ts-label"),
+            dcc.Dropdown(id="map-resolution", value=MAP_RESOLUTION, clearable=False,
+                         options=[{"label": f"{n}×{n}", "value": n} for n in (41, 81, 161, 321)],
+                         style={"width": "120px", "display": "inline-block"}),
         ], style={"display": "flex", "alignItems": "center", "gap": "6px"}),
         dcc.Graph(id="map-graph", config=graph_cfg, style={"height": "380px"}),
     )
@@ -391,9 +395,9 @@ def create_app(design: Design | None = None) -> Any:
 
     @app.callback(Output("map-graph", "figure"), Output("map-y", "value"),
                   *design_inputs[:6], design_inputs[-1], Input("map-x", "value"),
-                  Input("map-y", "value"))
+                  Input("map-y", "value"), Input("map-resolution", "value"))
     def _map(*values: Any) -> tuple[Any, Any]:
-        h1, h2, h3, l1, l2, lam, mode, x, y = values
+        h1, h2, h3, l1, l2, lam, mode, x, y, n = values
         if y == x or {x, y} == {"l2", "lambda"}:  # keep the pair valid: move y
             y = next(a for a in MAP_AXES if a != x and {x, a} != {"l2", "lambda"})
         try:
@@ -402,7 +406,7 @@ def create_app(design: Design | None = None) -> Any:
             seg = Segment(h1, h2, h3, l1, lam * l1 if mode == "lambda" else l2)
         except ValueError:
             return dash.no_update, y
-        return map_view(seg, x, y), y
+        return map_view(seg, x, y, int(n or MAP_RESOLUTION)), y
 
     @app.callback(Output("l2-row", "style"), Output("lambda-row", "style"),
                   Output("l2-slider", "value"), Output("lambda-slider", "value"),
@@ -490,7 +494,8 @@ def stack_view(design: Design, segments: int, mode: str, command: tuple[float, f
     """
     from tenstack import statics
     from tenstack.plotting import plotly as pp
-    from tenstack.stack import Stack, cable_lengths
+    from tenstack.singularity import singularities
+    from tenstack.stack import Stack, cable_lengths, segment_names
 
     stack = Stack.regular(design.segment, int(segments), design.springs)
     home = cable_lengths(stack, np.zeros(stack.n))
@@ -514,8 +519,10 @@ def stack_view(design: Design, segments: int, mode: str, command: tuple[float, f
     tip = np.asarray(traj.tips[-1], dtype=float)
     stable = bool(traj.stable[-1])
     fig = pp.stack_figure(stack, a, tip_path=path, title="Stack (to scale), tip path from rest")
-    names = "ABCDEFGHIJ"
-    angles = ", ".join(f"α{names[i] if i < 10 else i} = {math.degrees(v):.2f}°"
+    names = segment_names(stack.n)
+    limits = [singularities(seg).alpha_sing for seg in stack.segments]  # section 3
+    angles = ", ".join(f"α{names[i]} = {math.degrees(v):.2f}°"
+                       + (" (beyond α_sing)" if abs(v) > limits[i] else "")
                        for i, v in enumerate(a))
     ten, lens = traj.tensions[-1], traj.lengths[-1]
     tip = tip + 0.0  # no "-0.0000" on display
