@@ -59,6 +59,7 @@ DEFAULT_TOL = 1e-6
 # ----------------------------------------------------------------- E_t in batch
 
 _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(64)
+_ENERGY_BLOCK = 8192
 
 
 class _Batch:
@@ -79,17 +80,23 @@ def total_energy_batch(params: Sequence[FloatArray], a_sing: FloatArray,
     """
     springs = _energy.Springs() if springs is None else springs
     a = np.asarray(a_sing, dtype=np.float64)
-    batch = _Batch(params)
-    if springs.free_length is not None:
-        l0: Any = springs.free_length
-    else:
-        assert springs.free_length_ratio is not None
-        l0 = springs.free_length_ratio * home_length(*batch.params)
-    alpha = a[:, None] * _GL_NODES[None, :]
-    e = _energy.energy(cast(Segment, batch), springs, alpha, order=0, l0=l0)
-    # a row-wise reduction (not a matrix product) so that a design's E_t does not
-    # depend on which other designs share its batch: sweeps are bit-reproducible
-    return np.asarray(a * (e * _GL_WEIGHTS).sum(axis=1))
+    arrays = [np.asarray(p, dtype=np.float64) for p in params]
+    out = np.empty(a.shape)
+    # blocks of designs: the (designs x nodes) work arrays stay a few MiB
+    for i in range(0, a.size, _ENERGY_BLOCK):
+        sl = slice(i, i + _ENERGY_BLOCK)
+        batch = _Batch([p[sl] for p in arrays])
+        if springs.free_length is not None:
+            l0: Any = springs.free_length
+        else:
+            assert springs.free_length_ratio is not None
+            l0 = springs.free_length_ratio * home_length(*batch.params)
+        alpha = a[sl, None] * _GL_NODES[None, :]
+        e = _energy.energy(cast(Segment, batch), springs, alpha, order=0, l0=l0)
+        # a row-wise reduction (not a matrix product) so that a design's E_t does
+        # not depend on which other designs share its batch: bit-reproducible sweeps
+        out[sl] = a[sl] * (e * _GL_WEIGHTS).sum(axis=1)
+    return out
 
 
 # ----------------------------------------------------------------- results
