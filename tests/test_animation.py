@@ -173,6 +173,7 @@ def test_cli_animate_stack_from_a_csv(tmp_path, capsys):
     (["animate", "stack", *DESIGN, "--tensions-path", "1;2"], "waypoint 1"),
     (["animate", "stack", *DESIGN, "--tensions-path", "-1,0"], ">= 0"),
     (["animate", "stack", *DESIGN, "--lengths-path", "missing.csv"], "not found"),
+    (["animate", "stack", *DESIGN, "--tensions-path", "1,0", "--show", "angle"], "--show"),
 ])
 def test_cli_errors_are_one_line_exit_2(tmp_path, monkeypatch, capsys, args, message):
     monkeypatch.chdir(tmp_path)
@@ -189,3 +190,9 @@ def test_the_animated_sweep_reaches_the_certified_limit():
     # and the home lengths are those of the stack the CLI builds
     stack = Stack.regular(STABLE, 3, Springs())
     assert cable_lengths(stack, np.zeros(3)).tolist() == pytest.approx([3.0, 3.0])
+
+
+def test_cli_animate_help_explains_the_path_syntax(capsys):
+    assert main(["animate", "stack", "--help"]) == 0
+    out = capsys.readouterr().out
+    assert "waypoints" in out and "changes from home" in out and ".gif or .mp4" in out

@@ -12,8 +12,9 @@ Command paths of ``animate stack`` (the cable commands the stack follows):
   lengths) or ``dL_left,dL_right`` (changes from home) for lengths.
 """
 
-from __future__ import annotations
-
+# No ``from __future__ import annotations`` here: the option annotations must be
+# real objects, because ``cli.common.with_design`` rebuilds the signature and
+# typer reads the typer.Option help from it (string annotations lose the help).
 import csv
 import math
 import socket
@@ -201,6 +202,8 @@ def animate_stack(
 
     if (tensions_path is None) == (lengths_path is None):
         raise typer.BadParameter("give exactly one of --tensions-path, --lengths-path")
+    if show not in (None, "tension", "length"):
+        raise typer.BadParameter(f"--show must be 'tension' or 'length', got {show!r}")
     _check_out(out)
     mode = "tension" if tensions_path is not None else "length"
     stack = stack_from_table(design_.segment, springs_for(design_, springs_),
