@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Literal, cast
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -35,7 +35,7 @@ from scipy import optimize as sopt
 
 from tenstack import energy as _energy
 from tenstack.designspace import DesignSpace, designs_at, iter_chunks
-from tenstack.segment import PARAMETERS, Segment, home_length
+from tenstack.segment import PARAMETERS
 from tenstack.singularity import alpha_sing
 
 FloatArray = NDArray[np.float64]
@@ -58,45 +58,28 @@ DEFAULT_TOL = 1e-6
 
 # ----------------------------------------------------------------- E_t in batch
 
-_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(64)
-_ENERGY_BLOCK = 8192
-
-
-class _Batch:
-    """Array-valued stand-in for a Segment: ``energy.energy`` only reads ``params``."""
-
-    def __init__(self, params: Sequence[FloatArray]) -> None:
-        self.params = tuple(np.asarray(p, dtype=np.float64)[:, None] for p in params)
-
 
 def total_energy_batch(params: Sequence[FloatArray], a_sing: FloatArray,
                        springs: _energy.Springs | None = None) -> FloatArray:
     """E_t = int_{-a}^{a} E d alpha (section 4) for many designs at once.
 
-    Gauss-Legendre quadrature (64 nodes) of :func:`tenstack.energy.energy`:
-    inside (-a, a) the cable lengths have no critical point, so E is smooth
-    there and the rule converges fast (checked against the adaptive
-    :func:`tenstack.energy.total_energy` in the tests to 1e-9 relative).
+    ``params`` is (h1, h2, h3, l1, l2) as arrays and ``a_sing`` their alpha_sing.
+    A thin adapter from :class:`~tenstack.energy.Springs` to the batch kernel
+    :func:`tenstack.kernels.total_energy` (checked against the adaptive
+    :func:`tenstack.energy.total_energy` in the tests).
     """
+    from tenstack import kernels
+
     springs = _energy.Springs() if springs is None else springs
-    a = np.asarray(a_sing, dtype=np.float64)
     arrays = [np.asarray(p, dtype=np.float64) for p in params]
-    out = np.empty(a.shape)
-    # blocks of designs: the (designs x nodes) work arrays stay a few MiB
-    for i in range(0, a.size, _ENERGY_BLOCK):
-        sl = slice(i, i + _ENERGY_BLOCK)
-        batch = _Batch([p[sl] for p in arrays])
-        if springs.free_length is not None:
-            l0: Any = springs.free_length
-        else:
-            assert springs.free_length_ratio is not None
-            l0 = springs.free_length_ratio * home_length(*batch.params)
-        alpha = a[sl, None] * _GL_NODES[None, :]
-        e = _energy.energy(cast(Segment, batch), springs, alpha, order=0, l0=l0)
-        # a row-wise reduction (not a matrix product) so that a design's E_t does
-        # not depend on which other designs share its batch: bit-reproducible sweeps
-        out[sl] = a[sl] * (e * _GL_WEIGHTS).sum(axis=1)
-    return out
+    a = np.asarray(a_sing, dtype=np.float64)
+    if a.size == 0:
+        return np.empty(a.shape)
+    if springs.free_length is not None:
+        return kernels.total_energy(*arrays, alpha_sing=a, k1=springs.k1, k2=springs.k2,
+                                    free_length=springs.free_length)
+    return kernels.total_energy(*arrays, alpha_sing=a, k1=springs.k1, k2=springs.k2,
+                                free_length_ratio=springs.free_length_ratio)
 
 
 # ----------------------------------------------------------------- results
