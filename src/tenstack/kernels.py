@@ -43,30 +43,9 @@ from tenstack.segment import Segment, check_design, home_length, rho_squared_coe
 
 FloatArray = NDArray[np.float64]
 
-# Gauss-Kronrod 21 on [-1, 1] (QUADPACK's qk21, as in scipy.integrate): Kronrod
-# nodes and weights, and the weights of the embedded 10-point Gauss rule on
-# the odd-numbered Kronrod nodes (0 elsewhere). tests/test_kernels.py checks
-# the exactness degrees (31 and 19).
-_XK = np.array([
-    0.9956571630258081, 0.9739065285171717, 0.9301574913557082, 0.8650633666889845,
-    0.7808177265864169, 0.6794095682990244, 0.5627571346686047, 0.4333953941292472,
-    0.2943928627014602, 0.14887433898163122, 0.0])
-_WK = np.array([
-    0.011694638867371874, 0.032558162307964725, 0.054755896574351995, 0.07503967481091996,
-    0.0931254545836976, 0.10938715880229764, 0.12349197626206584, 0.13470921731147334,
-    0.14277593857706009, 0.14773910490133849, 0.1494455540029169])
-_WG = np.array([
-    0.0, 0.06667134430868714, 0.0, 0.14945134915058053, 0.0, 0.21908636251598224, 0.0,
-    0.26926671930999674, 0.0, 0.2955242247147533, 0.0])
-#: All 21 nodes and weights on [-1, 1], in a fixed order (results do not
-#: depend on threads or blocks: every design sums its nodes in this order).
-GK_NODES = np.concatenate([-_XK[:-1], _XK[::-1]])
-GK_WEIGHTS = np.concatenate([_WK[:-1], _WK[::-1]])
-G_WEIGHTS = np.concatenate([_WG[:-1], _WG[::-1]])
-
-#: The 10-point Gauss rule embedded in it.
-G10_NODES = GK_NODES[G_WEIGHTS > 0]
-G10_WEIGHTS = G_WEIGHTS[G_WEIGHTS > 0]
+#: 10-point Gauss-Legendre rule on [-1, 1] (exact to degree 19): the rule of
+#: every panel of the graded mesh.
+G10_NODES, G10_WEIGHTS = np.polynomial.legendre.leggauss(10)
 #: Most panels of the graded mesh (the last one is T 2^-(n-1) long).
 _MAX_PANELS = 50
 #: Designs per block of the lock-step quadrature.
@@ -254,4 +233,4 @@ def total_energy(h1: ArrayLike, h2: ArrayLike, h3: ArrayLike, l1: ArrayLike, l2:
     return out.reshape(shape)
 
 
-__all__ = ["G10_NODES", "G10_WEIGHTS", "GK_NODES", "GK_WEIGHTS", "G_WEIGHTS", "total_energy"]
+__all__ = ["G10_NODES", "G10_WEIGHTS", "total_energy"]

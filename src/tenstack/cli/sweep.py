@@ -1,0 +1,103 @@
+"""``tenstack sweep``: evaluate a whole design space into Parquet, locally or on Dask."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from tenstack.cli import app
+from tenstack.cli.common import emit_json, table
+
+
+@app.command("sweep")
+def sweep_cmd(
+    out: Annotated[Path, typer.Option("--out", help="output directory: manifest.json, "
+                                      "done.jsonl and one Parquet file per chunk")],
+    points: Annotated[int, typer.Option(help="points per axis of the paper's space")] = 21,
+    axis: Annotated[list[str] | None, typer.Option(
+        "--axis", help="NAME=VALUE | NAME=LO:HI[:N] | NAME=(LO,HI)[:N]; replaces or adds an "
+        "axis (repeatable). Default: the paper's h1 [0,1], h2 [0,2], l1 (0,4.5), "
+        "lambda [1/20,1]")] = None,
+    link: Annotated[list[str] | None, typer.Option(
+        "--link", help="TARGET=SOURCE or TARGET=FACTOR*SOURCE (repeatable; 'none' for no "
+        "links). Default: h3=h1, l2=lambda*l1")] = None,
+    energy: Annotated[bool, typer.Option("--energy", help="also compute the total energy "
+                                         "E_t (section 4)")] = False,
+    k1: Annotated[float, typer.Option(help="stiffness of spring 1")] = 1.0,
+    k2: Annotated[float, typer.Option(help="stiffness of spring 2")] = 1.0,
+    free_length_ratio: Annotated[float | None, typer.Option(
+        help="free length / home length (default 0.4)")] = None,
+    free_length: Annotated[float | None, typer.Option(help="free length l0 itself")] = None,
+    chunk_size: Annotated[int, typer.Option(help="designs per chunk (and per file)")
+                          ] = 1 << 20,
+    resume: Annotated[bool, typer.Option("--resume", help="continue the sweep in --out, "
+                                         "skipping finished chunks")] = False,
+    scheduler: Annotated[str | None, typer.Option(
+        help="run on this Dask scheduler, tcp://HOST:PORT")] = None,
+    workers: Annotated[int | None, typer.Option(
+        help="run on a local Dask cluster of N worker processes")] = None,
+    timeout: Annotated[float, typer.Option(help="seconds to wait for the Dask scheduler or "
+                                           "cluster")] = 30.0,
+    json: Annotated[bool, typer.Option("--json", help="print a JSON summary")] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no progress bar")] = False,
+) -> None:
+    """Evaluate alpha_sing (and E_t) for every design of a space, streamed to Parquet.
+
+    Memory stays bounded whatever the size; an interrupted sweep continues with
+    --resume and recomputes only unfinished chunks. The files are the same
+    whether the sweep ran here, resumed, or on a Dask cluster.
+    """
+    from tenstack.cli.optimize import build_space
+    from tenstack.cli.reproduce import progress_bar
+    from tenstack.distributed import check_scheduler_address, check_workers
+    from tenstack.energy import Springs
+    from tenstack.sweep import SweepSpec, run_sweep
+
+    # validate everything before anything is written
+    if scheduler is not None and workers is not None:
+        raise ValueError("give --scheduler or --workers, not both")
+    if scheduler is not None:
+        check_scheduler_address(scheduler)
+    if workers is not None:
+        check_workers(workers)
+    if not timeout > 0:
+        raise ValueError(f"--timeout must be > 0, got {timeout!r}")
+    if free_length is not None and free_length_ratio is not None:
+        raise ValueError("give --free-length or --free-length-ratio, not both")
+    springs = Springs(k1, k2, free_length_ratio=0.4 if free_length_ratio is None
+                      else free_length_ratio, free_length=free_length)
+    space = build_space(points, axis or [], link)
+    quantities = ("alpha_sing", "total_energy") if energy else ("alpha_sing",)
+    spec = SweepSpec(space, chunk_size, quantities, springs)
+
+    with progress_bar(quiet) as bar:
+        task = bar.add_task("sweep", total=space.size)
+
+        def progress(done: int, total: int) -> None:
+            bar.update(task, completed=done, total=total)
+
+        if scheduler is None and workers is None:
+            result = run_sweep(spec, out, resume=resume, progress=progress)
+        else:
+            from tenstack.distributed import dask_client, dask_mapper
+
+            with dask_client(scheduler, workers, timeout=timeout) as client:
+                result = run_sweep(spec, out, resume=resume, progress=progress,
+                                   mapper=dask_mapper(client))
+    summary: dict[str, Any] = result.to_dict()
+    summary["space"] = space.describe()
+    summary["rate"] = result.computed_designs / max(result.seconds, 1e-9)
+    summary["runner"] = (f"dask {scheduler}" if scheduler else
+                         f"dask LocalCluster x{workers}" if workers else "local")
+    if json:
+        emit_json(summary)
+        return
+    rows = [["space", summary["space"]], ["designs", f"{result.designs:,}"],
+            ["chunks", f"{result.chunks} ({result.computed} computed, {result.resumed} "
+                       "resumed)"],
+            ["runner", summary["runner"]], ["seconds", f"{result.seconds:.2f}"],
+            ["designs/s", f"{summary['rate']:,.0f}"], ["out", str(result.out)]]
+    table("Sweep", ["", "value"], rows)
+

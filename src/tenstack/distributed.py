@@ -1,0 +1,164 @@
+"""Run sweeps (and grid searches) on a Dask distributed cluster.
+
+The unit of work is one chunk of a design space, computed from (spec, index)
+alone by :func:`tenstack.sweep.evaluate_chunk`; the client that submits the
+chunks also writes the files, so workers need no shared file system. Results
+are bit-identical to a local run: every design's value depends on that
+design alone, and the same kernels run on the workers.
+
+    with dask_client(scheduler="tcp://10.0.0.5:8786") as client:   # an existing cluster
+        run_sweep(spec, "out", mapper=dask_mapper(client))
+    with dask_client(workers=2) as client:                          # a LocalCluster here
+        ...
+
+At most ``2 x (worker threads)`` chunks are in flight, so the client's
+memory stays bounded whatever the size of the sweep.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import Any, TypeVar
+
+from numpy.typing import NDArray
+
+from tenstack.sweep import ChunkMapper, SweepSpec, evaluate_chunk
+
+T = TypeVar("T")
+
+_ADDRESS = re.compile(r"^(tcp|tls|ucx|ws|wss|inproc)://[^\s/]+$")
+
+
+def check_scheduler_address(address: str) -> str:
+    """``tcp://HOST:PORT`` (or another Dask protocol); ValueError otherwise."""
+    if not _ADDRESS.match(address):
+        raise ValueError(f"--scheduler must read tcp://HOST:PORT, got {address!r}")
+    return address
+
+
+def check_workers(workers: int) -> int:
+    if isinstance(workers, bool) or int(workers) != workers or workers < 1:
+        raise ValueError(f"--workers must be an integer >= 1, got {workers!r}")
+    return int(workers)
+
+
+@contextmanager
+def dask_client(scheduler: str | None = None, workers: int | None = None, *,
+                processes: bool = True, timeout: float = 30.0) -> Iterator[Any]:
+    """A ``distributed.Client``: connected to ``scheduler``, or to a new
+    ``LocalCluster`` of ``workers`` single-threaded workers on 127.0.0.1
+    (``processes=False`` keeps them as threads of this process: lighter, for
+    tests, but the kernels then take turns). Closed on exit.
+    """
+    dist = _distributed()
+    Client, LocalCluster = dist.Client, dist.LocalCluster
+    if scheduler is not None:
+        client = Client(check_scheduler_address(scheduler), timeout=timeout)
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    n = check_workers(1 if workers is None else workers)
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes,
+                           host="127.0.0.1", protocol="tcp://", dashboard_address="127.0.0.1:0",
+                           silence_logs=50)
+    try:
+        client = Client(cluster, timeout=timeout)
+        try:
+            yield client
+        finally:
+            client.close()
+    finally:
+        cluster.close()
+
+
+def _distributed() -> Any:
+    """The ``distributed`` package (imported late: it is an optional extra)."""
+    import distributed
+
+    return distributed
+
+
+def _worker_threads(client: Any) -> int:
+    return max(1, int(sum(client.nthreads().values())))
+
+
+def dask_mapper(client: Any, threads_per_chunk: int | None = None,
+                in_flight: int | None = None) -> ChunkMapper:
+    """A :data:`tenstack.sweep.ChunkMapper` that runs the chunks on ``client``'s cluster.
+
+    ``threads_per_chunk`` caps numba's threads inside each task (default: the
+    machine's cores divided by the cluster's worker threads when the cluster
+    is local, else the worker's own setting).
+    """
+    threads = threads_per_chunk
+    if threads is None and _is_local(client):
+        threads = max(1, (os.cpu_count() or 1) // _worker_threads(client))
+
+    def run(spec: SweepSpec, todo: list[int]) -> Iterator[tuple[int, dict[str, NDArray[Any]]]]:
+        yield from map_unordered(client, evaluate_chunk, [(spec, i, threads) for i in todo],
+                                 todo, in_flight)
+
+    return run
+
+
+def _is_local(client: Any) -> bool:
+    try:
+        addr = str(client.scheduler.address)
+    except AttributeError:
+        return False
+    return "127.0.0.1" in addr or "localhost" in addr or addr.startswith("inproc://")
+
+
+def map_unordered(client: Any, fn: Callable[..., T], args: list[tuple[Any, ...]],
+                  keys: list[int], in_flight: int | None = None) -> Iterator[tuple[int, T]]:
+    """(key, fn(*args)) for every task, as they finish, with at most
+    ``in_flight`` tasks submitted at once (default 2 x worker threads)."""
+    as_completed = _distributed().as_completed
+    limit = in_flight or 2 * _worker_threads(client)
+    pending = list(zip(keys, args, strict=True))[::-1]
+    ac = as_completed()
+    key_of: dict[str, int] = {}
+
+    def submit() -> None:
+        k, a = pending.pop()
+        fut = client.submit(fn, *a, pure=False)
+        key_of[fut.key] = k
+        ac.add(fut)
+
+    for _ in range(min(limit, len(pending))):
+        submit()
+    for fut in ac:
+        result = fut.result()
+        k = key_of.pop(fut.key)
+        fut.release()
+        if pending:
+            submit()
+        yield k, result
+
+
+def map_chunks(client: Any | None, fn: Callable[..., T], args: list[tuple[Any, ...]],
+               in_flight: int | None = None) -> Iterator[T]:
+    """fn(*a) for a in args, IN ORDER: locally when ``client`` is None, else on
+    the cluster with at most ``in_flight`` tasks out (results that finish
+    early wait for their turn). For loops that fold chunk results in order,
+    such as :func:`tenstack.optimize.grid_search`."""
+    if client is None:
+        for a in args:
+            yield fn(*a)
+        return
+    waiting: dict[int, T] = {}
+    nxt = 0
+    for k, r in map_unordered(client, fn, args, list(range(len(args))), in_flight):
+        waiting[k] = r
+        while nxt in waiting:
+            yield waiting.pop(nxt)
+            nxt += 1
+
+
+__all__ = ["check_scheduler_address", "check_workers", "dask_client", "dask_mapper",
+           "map_chunks", "map_unordered"]

@@ -1,0 +1,345 @@
+"""Sweeps of any size: evaluate a design space chunk by chunk, stream to Parquet.
+
+A sweep is a :class:`SweepSpec` -- a :class:`~tenstack.designspace.DesignSpace`
+(section 5's grid, or any other), a chunk size, the quantities to compute
+(``alpha_sing``, section 3; ``total_energy``, section 4) and the springs --
+and an output directory::
+
+    DIR/manifest.json          the spec, the columns, the chunk count (written first)
+    DIR/done.jsonl             one line per finished chunk (append-only journal)
+    DIR/chunk-00000000.parquet one file (one row group) per chunk, written
+                               through a temporary file and a rename
+
+Chunk i holds the designs i*chunk_size .. (i+1)*chunk_size-1 in the space's
+C order (:func:`tenstack.designspace.chunk`), so any chunk can be computed
+anywhere from (spec, i) alone: that is what :mod:`tenstack.distributed` sends
+to Dask workers. A chunk's journal line is written only after its file is in
+place, so after an interruption :func:`run_sweep` with ``resume=True``
+recomputes only the chunks that have no line. Memory stays O(chunk_size)
+(times the number of chunks in flight on a cluster) whatever the size of the
+space. Every design's result depends on that design alone (the kernels work
+per design, in a fixed order), so a sweep's files are the same whichever way
+it ran: local, resumed, or on a cluster.
+
+The library never prints: progress goes to a ``progress(done, total)``
+callback (designs), as in :mod:`tenstack.optimize`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import threading
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from tenstack import designspace
+from tenstack.designspace import DesignSpace
+from tenstack.energy import Springs
+from tenstack.formats import atomic_write
+from tenstack.segment import PARAMETERS
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pyarrow as pa
+
+#: Quantities a sweep can compute, in the order of their columns.
+QUANTITIES = ("alpha_sing", "total_energy")
+#: Name and version of the directory format (bump on any incompatible change).
+FORMAT = "tenstack-sweep"
+VERSION = 1
+MANIFEST = "manifest.json"
+JOURNAL = "done.jsonl"
+
+#: progress(done, total): designs finished so far (including resumed ones) and in all.
+ProgressCallback = Callable[[int, int], None]
+
+# numba's default threading layer (workqueue) must not be entered by two
+# threads at once; Dask's threads (or any caller's) take turns. The kernels
+# are parallel themselves, so nothing is lost.
+_KERNEL_LOCK = threading.Lock()
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """What a sweep computes. Equal specs give equal files."""
+
+    space: DesignSpace
+    chunk_size: int = 1 << 20
+    quantities: tuple[str, ...] = ("alpha_sing",)
+    springs: Springs = field(default_factory=Springs)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "quantities", tuple(self.quantities))
+        designspace.chunk_count(self.space, self.chunk_size)  # validates chunk_size
+        bad = [q for q in self.quantities if q not in QUANTITIES]
+        if bad or not self.quantities:
+            raise ValueError(f"quantities must be among {', '.join(QUANTITIES)}, "
+                             f"got {', '.join(self.quantities) or 'none'}")
+        if len(set(self.quantities)) != len(self.quantities):
+            raise ValueError(f"duplicate quantity in {self.quantities}")
+        # a canonical order, so that equal requests are equal specs
+        object.__setattr__(self, "quantities",
+                           tuple(q for q in QUANTITIES if q in self.quantities))
+
+    @property
+    def chunk_count(self) -> int:
+        return designspace.chunk_count(self.space, self.chunk_size)
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        """Columns of every chunk file: flat index, extra axes, h1..l2, quantities."""
+        extra = tuple(n for n in self.space.names if n not in PARAMETERS)
+        return ("index", *extra, *PARAMETERS, *self.quantities)
+
+    def to_dict(self) -> dict[str, Any]:
+        s = self.springs
+        return {
+            "space": self.space.to_dict(),
+            "chunk_size": self.chunk_size,
+            "quantities": list(self.quantities),
+            "springs": {"k1": s.k1, "k2": s.k2, "free_length_ratio": s.free_length_ratio,
+                        "free_length": s.free_length},
+        }
+
+
+def evaluate_chunk(spec: SweepSpec, index: int,
+                   threads: int | None = None) -> dict[str, NDArray[Any]]:
+    """The columns of chunk ``index`` of ``spec`` (a pure function of its arguments).
+
+    ``threads`` caps numba's threads for this call (a Dask worker sharing a
+    machine with others); None keeps the process's setting.
+    """
+    from tenstack.kernels import total_energy
+    from tenstack.singularity import alpha_sing
+
+    ch = designspace.chunk(spec.space, spec.chunk_size, index)
+    cols: dict[str, NDArray[Any]] = {"index": np.arange(ch.start, ch.stop, dtype=np.int64)}
+    for name in spec.columns[1:]:
+        if name in ch.axes and name not in PARAMETERS:
+            cols[name] = ch.axes[name]
+    for name in PARAMETERS:
+        cols[name] = ch.params[name]
+    with _KERNEL_LOCK:
+        import numba
+
+        config: Any = numba.config
+        before = numba.get_num_threads()
+        if threads is not None:
+            numba.set_num_threads(max(1, min(int(threads), config.NUMBA_NUM_THREADS)))
+        try:
+            a = alpha_sing(*ch.design_arrays)
+            if "alpha_sing" in spec.quantities:
+                cols["alpha_sing"] = a
+            if "total_energy" in spec.quantities:
+                s = spec.springs
+                cols["total_energy"] = total_energy(
+                    *ch.design_arrays, alpha_sing=a, k1=s.k1, k2=s.k2,
+                    free_length_ratio=s.free_length_ratio, free_length=s.free_length)
+        finally:
+            numba.set_num_threads(before)
+    return {c: cols[c] for c in spec.columns}
+
+
+# ------------------------------------------------------------------ files
+
+
+def chunk_file(index: int) -> str:
+    return f"chunk-{index:08d}.parquet"
+
+
+def _table(columns: dict[str, NDArray[Any]]) -> pa.Table:
+    import pyarrow as pa
+
+    return pa.table({k: pa.array(v) for k, v in columns.items()})
+
+
+def write_chunk(out: Path, index: int, columns: dict[str, NDArray[Any]]) -> int:
+    """Write chunk ``index`` as one Parquet file (one row group), atomically,
+    then record it in the journal. Returns its row count."""
+    import pyarrow.parquet as pq
+
+    rows = len(columns["index"])
+    final = out / chunk_file(index)
+    tmp = out / f".{final.name}.{os.getpid()}.{threading.get_ident()}.tmp"
+    try:
+        pq.write_table(_table(columns), tmp, row_group_size=max(rows, 1),
+                       compression="zstd")
+        os.replace(tmp, final)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    line = json.dumps({"chunk": index, "file": final.name, "rows": rows}, sort_keys=True)
+    with open(out / JOURNAL, "a", encoding="utf-8") as f:
+        f.write(line + "\n")
+        f.flush()
+        os.fsync(f.fileno())
+    return rows
+
+
+def _manifest(spec: SweepSpec) -> dict[str, Any]:
+    return {"format": FORMAT, "version": VERSION, "spec": spec.to_dict(),
+            "chunk_count": spec.chunk_count, "size": spec.space.size,
+            "columns": list(spec.columns)}
+
+
+def finished_chunks(out: Path) -> dict[int, int]:
+    """Chunk index -> rows, for every journal line whose file is in place.
+
+    A torn last line (the sweep was killed while writing it) is ignored.
+    """
+    done: dict[int, int] = {}
+    path = Path(out) / JOURNAL
+    if not path.exists():
+        return done
+    for line in path.read_text(encoding="utf-8").splitlines():
+        try:
+            rec = json.loads(line)
+            idx, rows = int(rec["chunk"]), int(rec["rows"])
+        except (ValueError, KeyError, TypeError):
+            continue
+        if (Path(out) / chunk_file(idx)).exists():
+            done[idx] = rows
+    return done
+
+
+def _prepare(spec: SweepSpec, out: Path, resume: bool) -> dict[int, int]:
+    """Create ``out`` (or check it for a resume); return the chunks already done."""
+    manifest = out / MANIFEST
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out exists and is not a directory: {out}")
+    if manifest.exists():
+        try:
+            old = json.loads(manifest.read_text(encoding="utf-8"))
+        except ValueError:
+            raise ValueError(f"{manifest} is not a sweep manifest (malformed JSON)") from None
+        if old.get("format") != FORMAT or old.get("version") != VERSION:
+            raise ValueError(f"{manifest} is not a {FORMAT} v{VERSION} manifest")
+        if not resume:
+            raise ValueError(f"{out} already holds a sweep; pass --resume to continue it "
+                             "or choose another --out")
+        if old != json.loads(json.dumps(_manifest(spec))):
+            raise ValueError(f"{out} holds a different sweep (design space, chunk size, "
+                             "quantities or springs differ); choose another --out")
+        journal = out / JOURNAL
+        if journal.exists() and journal.stat().st_size:
+            with open(journal, "rb+") as f:
+                f.seek(-1, os.SEEK_END)
+                if f.read(1) != b"\n":  # a torn last line: end it, later lines stay whole
+                    f.write(b"\n")
+        return {i: r for i, r in finished_chunks(out).items() if i < spec.chunk_count}
+    if out.exists() and any(p.name != JOURNAL for p in out.iterdir()):
+        raise ValueError(f"{out} is not empty and holds no sweep; choose another --out")
+    out.mkdir(parents=True, exist_ok=True)
+    (out / JOURNAL).unlink(missing_ok=True)
+    atomic_write(manifest, json.dumps(_manifest(spec), indent=2, sort_keys=True) + "\n")
+    return {}
+
+
+# ------------------------------------------------------------------ running
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """What :func:`run_sweep` did."""
+
+    out: Path
+    designs: int
+    chunks: int
+    computed: int
+    resumed: int
+    seconds: float
+    computed_designs: int = 0
+
+    def to_dict(self) -> dict[str, Any]:
+        d = dict(self.__dict__)
+        d["out"] = str(self.out)
+        return d
+
+
+#: Maps chunk indices to their columns, in any order: (index, columns) pairs.
+ChunkMapper = Callable[[SweepSpec, list[int]], Iterator[tuple[int, dict[str, NDArray[Any]]]]]
+
+
+def local_mapper(spec: SweepSpec, todo: list[int]) -> Iterator[tuple[int, dict[str, NDArray[Any]]]]:
+    """Evaluate the chunks one after another in this process."""
+    for i in todo:
+        yield i, evaluate_chunk(spec, i)
+
+
+def run_sweep(spec: SweepSpec, out: str | os.PathLike[str], *, resume: bool = False,
+              progress: ProgressCallback | None = None,
+              mapper: ChunkMapper | None = None,
+              max_chunks: int | None = None) -> SweepResult:
+    """Run (or resume) a sweep into the directory ``out``.
+
+    ``mapper`` evaluates the chunks (default: in this process; see
+    :func:`tenstack.distributed.dask_mapper`). ``max_chunks`` stops after
+    that many newly computed chunks (a deliberate interruption, for tests
+    and for cutting a huge sweep into sessions).
+    """
+    t0 = time.perf_counter()
+    path = Path(out)
+    done = _prepare(spec, path, resume)
+    total = spec.space.size
+    finished = sum(done.values())
+    if progress is not None:
+        progress(finished, total)
+    todo = [i for i in range(spec.chunk_count) if i not in done]
+    if max_chunks is not None:
+        todo = todo[:max(0, int(max_chunks))]
+    computed = 0
+    computed_designs = 0
+    for i, cols in (mapper or local_mapper)(spec, todo):
+        rows = write_chunk(path, i, cols)
+        finished += rows
+        computed += 1
+        computed_designs += rows
+        if progress is not None:
+            progress(finished, total)
+    return SweepResult(path, total, spec.chunk_count, computed, len(done),
+                       time.perf_counter() - t0, computed_designs)
+
+
+def read_sweep(out: str | os.PathLike[str], columns: list[str] | None = None) -> pa.Table:
+    """The finished chunks of a sweep as one table, in design order."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    path = Path(out)
+    done = sorted(finished_chunks(path))
+    tables = [pq.read_table(path / chunk_file(i), columns=columns) for i in done]
+    if not tables:
+        meta = json.loads((path / MANIFEST).read_text(encoding="utf-8"))
+        names = columns or meta["columns"]
+        return pa.table({n: pa.array([], pa.int64() if n == "index" else pa.float64())
+                         for n in names})
+    return pa.concat_tables(tables)
+
+
+def is_complete(out: str | os.PathLike[str]) -> bool:
+    """Every chunk of the sweep in ``out`` is finished."""
+    path = Path(out)
+    meta = json.loads((path / MANIFEST).read_text(encoding="utf-8"))
+    return len(finished_chunks(path)) == int(meta["chunk_count"])
+
+
+__all__ = [
+    "QUANTITIES",
+    "ChunkMapper",
+    "ProgressCallback",
+    "SweepResult",
+    "SweepSpec",
+    "evaluate_chunk",
+    "finished_chunks",
+    "is_complete",
+    "local_mapper",
+    "read_sweep",
+    "run_sweep",
+    "write_chunk",
+]

@@ -1,0 +1,104 @@
+"""Sweeps on Dask (issue 6): a LocalCluster on loopback gives the local files bit for bit."""
+
+import json
+
+import numpy as np
+import pytest
+
+from tenstack.cli import main
+from tenstack.designspace import paper_space
+from tenstack.distributed import (
+    check_scheduler_address,
+    dask_client,
+    dask_mapper,
+    map_chunks,
+)
+from tenstack.sweep import SweepSpec, read_sweep, run_sweep
+
+SPEC = SweepSpec(paper_space(7), chunk_size=300, quantities=("alpha_sing", "total_energy"))
+
+
+@pytest.fixture(scope="module")
+def local_table(tmp_path_factory):
+    out = tmp_path_factory.mktemp("local") / "sweep"
+    run_sweep(SPEC, out)
+    return read_sweep(out)
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, host="127.0.0.1",
+                      protocol="tcp://", dashboard_address="127.0.0.1:0", silence_logs=50) as c:
+        yield c
+
+
+def same(a, b):
+    assert a.column_names == b.column_names
+    for name in a.column_names:
+        x, y = a.column(name).to_numpy(), b.column(name).to_numpy()
+        assert np.array_equal(x.view(np.int64), y.view(np.int64)), name
+
+
+def test_existing_cluster_gives_the_local_result_bit_for_bit(tmp_path, cluster, local_table):
+    assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
+    with dask_client(scheduler=cluster.scheduler_address) as client:
+        res = run_sweep(SPEC, tmp_path / "dask", mapper=dask_mapper(client, in_flight=3))
+    assert res.computed == SPEC.chunk_count
+    same(read_sweep(tmp_path / "dask"), local_table)
+
+
+def test_dask_run_resumes_a_local_one(tmp_path, cluster, local_table):
+    out = tmp_path / "mixed"
+    run_sweep(SPEC, out, max_chunks=3)
+    with dask_client(scheduler=cluster.scheduler_address) as client:
+        res = run_sweep(SPEC, out, resume=True, mapper=dask_mapper(client))
+    assert (res.resumed, res.computed) == (3, SPEC.chunk_count - 3)
+    same(read_sweep(out), local_table)
+
+
+def test_cli_sweep_on_the_cluster(tmp_path, cluster, local_table, capsys):
+    out = tmp_path / "cli"
+    code = main(["sweep", "--out", str(out), "--points", "7", "--chunk-size", "300",
+                 "--energy", "--scheduler", cluster.scheduler_address, "--quiet", "--json"])
+    assert code == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["runner"].startswith("dask tcp://127.0.0.1:")
+    same(read_sweep(out), local_table)
+
+
+def test_local_cluster_started_by_the_library(tmp_path, local_table):
+    with dask_client(workers=2, processes=False) as client:
+        assert len(client.nthreads()) == 2
+        run_sweep(SPEC, tmp_path / "lc", mapper=dask_mapper(client))
+    same(read_sweep(tmp_path / "lc"), local_table)
+
+
+def test_map_chunks_keeps_the_order(cluster):
+    with dask_client(scheduler=cluster.scheduler_address) as client:
+        got = list(map_chunks(client, pow, [(i, 2) for i in range(25)], in_flight=4))
+    assert got == [i * i for i in range(25)]
+    assert list(map_chunks(None, pow, [(3, 2), (2, 3)])) == [9, 8]
+
+
+def test_bad_scheduler_addresses():
+    for bad in ("localhost:8786", "tcp://", "http://x:1/path", ""):
+        with pytest.raises(ValueError, match="tcp://HOST:PORT"):
+            check_scheduler_address(bad)
+    assert check_scheduler_address("tcp://127.0.0.1:8786") == "tcp://127.0.0.1:8786"
+
+
+def test_unreachable_scheduler_is_one_line_exit_2(tmp_path, capsys):
+    import socket
+
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()  # nothing listens there now
+    code = main(["sweep", "--out", str(tmp_path / "x"), "--points", "3", "--quiet",
+                 "--scheduler", f"tcp://127.0.0.1:{port}", "--timeout", "2"])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert err.startswith("tenstack: error:") and err.count("\n") == 1
+    assert not (tmp_path / "x").exists()
