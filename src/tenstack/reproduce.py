@@ -482,10 +482,14 @@ def evaluate_claims(search: dict[str, Any], study: dict[str, Any], cfg: Config
         "id": "v", "section": "6",
         "paper": "when lambda = 1, the total energy in a module is minimal",
         "computed": {rule: iv[rule]["argmin_lambda"] for rule in STUDY_RULES},
-        "verdict": _verdict(iv["largest_l1"]["argmin_lambda"] == 1.0),
+        # "minimal at lambda = 1" must hold whichever optimal design is taken; it is
+        # only partly reproduced when it holds for one tie-breaking rule alone.
+        "verdict": _verdict(all(iv[r]["argmin_lambda"] == 1.0 for r in STUDY_RULES),
+                            partly=any(iv[r]["argmin_lambda"] == 1.0 for r in STUDY_RULES)),
         "why": (f"argmin of E_t over the lambda grid: {iv['largest_l1']['argmin_lambda']:.4g} "
                 f"(largest l1), {iv['l1_equals_1']['argmin_lambda']:.4g} (l1 = 1), "
-                f"{iv['smallest_l1']['argmin_lambda']:.4g} (smallest l1)."),
+                f"{iv['smallest_l1']['argmin_lambda']:.4g} (smallest l1): the minimum at "
+                "lambda = 1 depends on which optimal design stands for each lambda."),
     })
     # (vi) conclusions: alpha between -pi/2 and pi/2
     claims.append({
