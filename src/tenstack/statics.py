@@ -304,6 +304,9 @@ class SnapThrough:
     alphas_after: tuple[float, ...]
     tip_before: tuple[float, float, float]
     tip_after: tuple[float, float, float]
+    #: "snap-through" (a jump) or "bifurcation" (stability passes continuously
+    #: to a branch that starts there, jump < 1e-3 rad)
+    kind: str = "snap-through"
 
     def to_dict(self) -> dict[str, Any]:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
@@ -410,8 +413,9 @@ def _gtol(m: StackModel, tau: FloatArray, load: FloatArray) -> float:
     return 1e-12 * (scale + abs(float(load[2])))
 
 
-def _zero_length(m: StackModel, ev: _Eval) -> str | None:
-    if np.all(np.isfinite(ev.drho)) and ev.rho.min() > 1e-9 * m.size:
+def _zero_length(m: StackModel, ev: _Eval, rel: float = 1e-9) -> str | None:
+    """Why the smooth model fails here, if a cable piece has (nearly) zero length."""
+    if np.all(np.isfinite(ev.drho)) and ev.rho.min() > rel * m.size:
         return None
     i, j = (int(v) for v in np.unravel_index(int(np.argmin(ev.rho)), ev.rho.shape))
     return (f"zero-length cable piece (loop {i + 1} of segment "
@@ -631,11 +635,17 @@ class _Problem:
 
             with np.errstate(all="ignore"):
                 res = optimize.minimize(fun, a0, jac=True, hess=hess, method="trust-exact",
-                                        options={"gtol": 1e-10 * m.stiffness * m.size**2,
+                                        options={"gtol": 1e-13 * m.stiffness * m.size**2,
                                                  "maxiter": 500})
             if not np.all(np.isfinite(res.x)):
                 return None, "descent failed"
-            return _newton_tension(m, np.asarray(res.x), tau, load)
+            ev = _evaluate(m, np.asarray(res.x), tau, load)
+            if ev.rho.min() < 1e-6 * m.size:
+                # Pi has a cone point where a piece has zero length (the eyelets
+                # meet): an equilibrium the smooth model cannot represent
+                return None, str(_zero_length(m, ev, 1e-6)) + " (the eyelets meet)"
+            st, why = _newton_tension(m, np.asarray(res.x), tau, load, maxit=100)
+            return st, why if st is not None else f"{why} after descent ({res.message})"
         cmd = u[:2]
         zero = np.zeros(2)
 
@@ -700,11 +710,17 @@ class _Tracker:
 
     def follow(self, st: _State, u0: FloatArray, u1: FloatArray, step: int = 0,
                stop_at_snap: bool = False) -> tuple[_State, float | None]:
-        """Returns (state at u1, s of the first snap if stop_at_snap)."""
+        """Returns (state at u1, s of the first loss of stability if stop_at_snap).
+
+        On a failure that is not a loss of stability (a cable piece reaching
+        zero length, no equilibrium at all) ``self.failure`` says why and the
+        last good state is returned with its s.
+        """
         m, prob = self.prob.m, self.prob
         du = u1 - u0
         s, h = 0.0, 1.0
         tried = -1.0
+        why = ""
         tan = prob.tangent(st, du, u0 + s * du)
         while s < 1.0:
             h = min(h, 1.0 - s)
@@ -713,7 +729,7 @@ class _Tracker:
                 h = self.max_da / float(np.abs(tan).max())
             pred = st.a + h * tan
             u = u1 if s + h >= 1.0 else u0 + (s + h) * du
-            new, _why = prob.solve(st, pred, u, maxit=12)
+            new, why = prob.solve(st, pred, u, maxit=12)
             ok = (new is not None and float(np.abs(new.a - pred).max()) <= self.max_corr
                   and float(np.abs(new.a - st.a).max()) <= 2 * self.max_da
                   and _is_stable(m, new))
@@ -724,12 +740,13 @@ class _Tracker:
                 tan = prob.tangent(st, du, u0 + s * du)
                 h *= 2.0
                 continue
-            if h <= 1e-2 and s != tried:
-                # a degenerate start (both cables just taut at home: the taut set's
-                # gradients are parallel and alpha grows like sqrt(s)) defeats Newton;
-                # a descent finds the equilibrium, kept only if it is the nearby one
+            if new is None and "zero-length" not in why and h <= 1e-2 and s != tried:
+                # Newton failed to converge (not: converged to an unstable point).
+                # A degenerate start -- both cables just taut at home, their
+                # gradients parallel, alpha growing like sqrt(s) -- does that; a
+                # descent finds the equilibrium, kept only if it is the nearby one
                 tried = s
-                near, _why = prob.relax(st.a, u, hint=tan, lam0=st.lam)
+                near, _w = prob.relax(st.a, u, hint=tan, lam0=st.lam)
                 if near is not None and float(np.abs(near.a - st.a).max()) <= self.max_corr \
                         + float(np.abs(pred - st.a).max()) and _is_stable(m, near):
                     self._crossing(st.a, near.a, step, s, h)
@@ -740,21 +757,28 @@ class _Tracker:
             h *= 0.5
             if h > self.s_tol:
                 continue
-            # stability is lost at s (to s_tol): snap to the minimum it falls into
             s_star = s
+            if "zero-length" in why:
+                self.failure = f"{why} (reached at s = {s_star:.9g} of the step)"
+                return st, s_star
+            # stability is lost at s (to s_tol): the mechanism falls to a minimum
             if stop_at_snap:
                 return st, s_star
             s_next = min(1.0, s + 4 * self.s_tol)
             u = u0 + s_next * du
-            jumped, why = prob.relax(st.a, u, hint=tan, lam0=st.lam)
+            # leave the fold along the tangent (which turns into the soft mode there)
+            tn = float(np.linalg.norm(tan))
+            kick = 1e-3 * tan / tn if tn > 0 and math.isfinite(tn) else 0.0 * tan
+            jumped, why = prob.relax(st.a + kick, u, hint=tan, lam0=st.lam)
             if jumped is None:
                 self.failure = f"no equilibrium beyond s = {s_star:.9g}: {why}"
                 return st, s_star
-            if float(np.abs(jumped.a - st.a).max()) > 1e-4:
-                self.snaps.append(SnapThrough(
-                    step, s_star, tuple(float(v) for v in u0 + s_star * du),
-                    tuple(float(v) for v in st.a), tuple(float(v) for v in jumped.a),
-                    _tup3(st.ev.tip), _tup3(jumped.ev.tip)))
+            jump = float(np.abs(jumped.a - st.a).max())
+            self.snaps.append(SnapThrough(
+                step, s_star, tuple(float(v) for v in u0 + s_star * du),
+                tuple(float(v) for v in st.a), tuple(float(v) for v in jumped.a),
+                _tup3(st.ev.tip), _tup3(jumped.ev.tip),
+                "snap-through" if jump > 1e-3 else "bifurcation"))
             self._crossing(st.a, jumped.a, step, s, s_next - s)
             st, s, h = jumped, s_next, 1e-3
             tan = prob.tangent(st, du, u0 + s * du)
@@ -1050,20 +1074,28 @@ def trajectory(stack: Stack, commands: ArrayLike, mode: Mode = "tension",
                 return _empty_trajectory(mode, cmds, load, m.n, tracker.failure)
             u_prev = leg
     reason = ""
+    lost = False
     for i in range(S):
         u = np.concatenate([cmds[i], load])
         tracker.failure = ""
-        new, _ = tracker.follow(st, u_prev, u, step=i)
-        if tracker.failure:
-            reason = reason or f"step {i}: {tracker.failure}"
-            # retry from scratch at this command: the path may come back
-            again, _ = prob.relax(st.a, u, lam0=st.lam)
-            if again is None:
-                u_prev = u_prev  # keep the last good state and command
+        if lost:
+            # after a failure (a cable piece at zero length, no equilibrium) only
+            # look for the lost branch again: Newton from the last good pose
+            back, _w = prob.solve(st, st.a, u)
+            if back is None or not _is_stable(m, back) or \
+                    float(np.abs(back.a - st.a).max()) > 2 * tracker.max_da:
                 if callback is not None:
                     callback(i + 1, S)
                 continue
-            new = again
+            new, lost = back, False
+        else:
+            new, _ = tracker.follow(st, u_prev, u, step=i)
+            if tracker.failure:
+                reason = reason or f"step {i}: {tracker.failure}"
+                lost = True
+                if callback is not None:
+                    callback(i + 1, S)
+                continue
         st, u_prev = new, u
         alphas[i], tips[i], tens[i], lens[i] = st.a, st.ev.tip, st.lam, st.ev.lengths
         en[i] = st.ev.energy
