@@ -156,6 +156,11 @@ def server():
     from werkzeug.serving import make_server
 
     app = create_app()
+    # compile the numba kernels before the browser waits for the first answers
+    design = Design(PAPER, Springs())
+    segment_view(design, 0.1)
+    map_view(PAPER, "l1", "h2", n=5)
+    stack_view(design, 3, "tension", (0.1, 0.0))
     srv = make_server("127.0.0.1", _free_port(), app.server, threaded=True)
     thread = threading.Thread(target=srv.serve_forever, daemon=True)
     thread.start()
@@ -192,7 +197,7 @@ def browser(downloads):
     shutil.rmtree(profile, ignore_errors=True)
 
 
-def _wait(driver, predicate, timeout: float = 20.0):
+def _wait(driver, predicate, timeout: float = 60.0):
     from selenium.webdriver.support.ui import WebDriverWait
 
     return WebDriverWait(driver, timeout, poll_frequency=0.1).until(lambda d: predicate(d))
