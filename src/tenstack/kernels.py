@@ -54,6 +54,9 @@ _BLOCK = 256
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 _coefficients = _jit(rho_squared_coefficients)
 _closed = _jit(closed_integral_rho_squared)
+_home_length = _jit(home_length)
+#: alpha_sing <= pi/2 always (section 3); a hair more is allowed for rounding.
+_A_MAX = math.pi / 2 + 1e-12
 
 
 @_jit
@@ -124,7 +127,7 @@ def _panel_sums(C: FloatArray, idx: NDArray[np.int64], na: int, lo: float, hi_in
 @numba.njit(cache=True, parallel=True, error_model="numpy")
 def _total_energy_kernel(h1: FloatArray, h2: FloatArray, h3: FloatArray, l1: FloatArray,
                          l2: FloatArray, a: FloatArray, k1: FloatArray, k2: FloatArray,
-                         l0: FloatArray, xs: FloatArray, ws: FloatArray,
+                         free: FloatArray, is_ratio: bool, xs: FloatArray, ws: FloatArray,
                          out: FloatArray) -> None:
     """E_t of every design into ``out``.
 
@@ -135,6 +138,8 @@ def _total_energy_kernel(h1: FloatArray, h2: FloatArray, h3: FloatArray, l1: Flo
     panel length away (Gauss-10 error ~ 4.6^-20 of the panel's share).
     Each design sums its panels in order and each panel's nodes in order,
     so the result does not depend on the block or thread it ran in.
+    ``free`` is l0, or the ratio l0 / home length when ``is_ratio``. An
+    invalid input gives NaN (the caller then says which).
     """
     n = out.size
     for blk in numba.prange((n + _BLOCK - 1) // _BLOCK):
@@ -145,9 +150,20 @@ def _total_energy_kernel(h1: FloatArray, h2: FloatArray, h3: FloatArray, l1: Flo
         acc = np.zeros(_BLOCK)
         panels = np.zeros(_BLOCK, np.int64)
         idx = np.empty(_BLOCK, np.int64)
+        l0 = np.empty(_BLOCK)
         most = 0
         for j in range(m):
             i = s0 + j
+            l0[j] = free[i] * _home_length(h1[i], h2[i], h3[i], l1[i], l2[i]) if is_ratio \
+                else free[i]
+            ok = (h1[i] >= 0.0 and h2[i] >= 0.0 and h3[i] >= 0.0 and l1[i] > 0.0
+                  and l2[i] > 0.0 and h1[i] + h2[i] + h3[i] + l1[i] + l2[i] < math.inf
+                  and 0.0 <= a[i] <= _A_MAX and 0.0 <= k1[i] < math.inf
+                  and 0.0 <= k2[i] < math.inf and 0.0 <= l0[j] < math.inf
+                  and (not is_ratio or free[i] <= 1.0))
+            if not ok:
+                C[6, j] = math.nan
+                continue
             K, P, Q, R, S = _coefficients(h1[i], h2[i], h3[i], l1[i], l2[i])
             c0, c1, c2, c3, c4 = rootfinding._half_angle_quartic(K, P, Q, R, S, False)
             T = math.tan(0.5 * a[i])
@@ -156,7 +172,7 @@ def _total_energy_kernel(h1: FloatArray, h2: FloatArray, h3: FloatArray, l1: Flo
             u = 1.0 + T * T
             sin_a = 2.0 * T / u
             C[6, j] = _closed(K, P, R, a[i], sin_a, 2.0 * sin_a * (1.0 - T * T) / u)
-            if T > 0.0 and l0[i] != 0.0:
+            if T > 0.0 and l0[j] != 0.0:
                 dist = _kink_distance(c0, c1, c2, c3, c4, T)
                 k = 1
                 while k < _MAX_PANELS and 0.5 ** (k - 1) * T > dist:
@@ -176,8 +192,8 @@ def _total_energy_kernel(h1: FloatArray, h2: FloatArray, h3: FloatArray, l1: Flo
         for j in range(m):
             i = s0 + j
             irho = 2.0 * acc[j]
-            out[i] = 0.5 * (k1[i] + k2[i]) * (C[6, j] - 2.0 * l0[i] * irho
-                                              + 2.0 * a[i] * l0[i] * l0[i])
+            out[i] = 0.5 * (k1[i] + k2[i]) * (C[6, j] - 2.0 * l0[j] * irho
+                                              + 2.0 * a[i] * l0[j] * l0[j])
 
 
 def total_energy(h1: ArrayLike, h2: ArrayLike, h3: ArrayLike, l1: ArrayLike, l2: ArrayLike,
@@ -198,39 +214,46 @@ def total_energy(h1: ArrayLike, h2: ArrayLike, h3: ArrayLike, l1: ArrayLike, l2:
         raise ValueError("give free_length or free_length_ratio, not both")
     params = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64)
                                    for v in (h1, h2, h3, l1, l2)))
-    check_design(*params)
     a = _alpha_sing(*params) if alpha_sing is None else np.asarray(alpha_sing, np.float64)
-    ka, kb = np.asarray(k1, np.float64), np.asarray(k2, np.float64)
-    for name, k in (("k1", ka), ("k2", kb)):
-        if np.any(~np.isfinite(k) | (k < 0)):
-            raise ValueError(f"{name} must be finite and >= 0")
-    if free_length is not None:
-        l0 = np.asarray(free_length, np.float64)
-        if np.any(~np.isfinite(l0) | (l0 < 0)):
-            raise ValueError("free_length must be finite and >= 0")
-    else:
-        r = np.asarray(PAPER_FREE_LENGTH_RATIO if free_length_ratio is None
-                       else free_length_ratio, np.float64)
-        if np.any(~np.isfinite(r) | (r < 0) | (r > 1)):
-            raise ValueError("free_length_ratio must lie in [0, 1]")
-        l0 = r * home_length(*params)
-    if np.any(~np.isfinite(a) | (a < 0) | (a > math.pi / 2 + 1e-12)):
-        raise ValueError("alpha_sing must lie in [0, pi/2]")
-    arrays = np.broadcast_arrays(*params, a, ka, kb, l0)
+    is_ratio = free_length is None
+    free = np.asarray(free_length if free_length is not None else PAPER_FREE_LENGTH_RATIO
+                      if free_length_ratio is None else free_length_ratio, np.float64)
+    arrays = np.broadcast_arrays(*params, a, np.asarray(k1, np.float64),
+                                 np.asarray(k2, np.float64), free)
     shape = arrays[0].shape
-    flat = [np.ascontiguousarray(x, dtype=np.float64).ravel() for x in arrays]
+    flat = [np.ascontiguousarray(x).ravel() for x in arrays]
     out = np.empty(flat[0].size)
     if out.size:
-        _total_energy_kernel(*flat, G10_NODES, G10_WEIGHTS, out)  # type: ignore[call-arg]
-    for i in np.flatnonzero(~np.isfinite(out)):
+        _total_energy_kernel(*flat, is_ratio, G10_NODES, G10_WEIGHTS,  # type: ignore[call-arg,arg-type]
+                             out)
+    bad = np.flatnonzero(~np.isfinite(out))
+    if bad.size:
+        _validate(flat, is_ratio)
+    for i in bad:  # valid but unsettled (never seen): QUADPACK decides
         seg = Segment(*(float(x[i]) for x in flat[:5]))
-        ai, l0i = float(flat[5][i]), float(flat[8][i])
+        ai = float(flat[5][i])
+        l0i = float(flat[8][i]) * (seg.home_length if is_ratio else 1.0)
         k, p, _q, r_, _s = rho_squared_coefficients(*seg.params)
         irho = integral_rho(seg, ai) if l0i != 0 else 0.0
         out[i] = 0.5 * (flat[6][i] + flat[7][i]) * (
             closed_integral_rho_squared(k, p, r_, ai, math.sin(ai), math.sin(2 * ai))
             - 2 * l0i * irho + 2 * ai * l0i * l0i)
     return out.reshape(shape)
+
+
+def _validate(flat: list[FloatArray], is_ratio: bool) -> None:
+    """Raise ValueError naming the first invalid input (the kernel gave NaN)."""
+    check_design(*flat[:5])
+    a, ka, kb, free = flat[5:]
+    if np.any(~np.isfinite(a) | (a < 0) | (a > _A_MAX)):
+        raise ValueError("alpha_sing must lie in [0, pi/2]")
+    for name, k in (("k1", ka), ("k2", kb)):
+        if np.any(~np.isfinite(k) | (k < 0)):
+            raise ValueError(f"{name} must be finite and >= 0")
+    if is_ratio and np.any(~np.isfinite(free) | (free < 0) | (free > 1)):
+        raise ValueError("free_length_ratio must lie in [0, 1]")
+    if not is_ratio and np.any(~np.isfinite(free) | (free < 0)):
+        raise ValueError("free_length must be finite and >= 0")
 
 
 __all__ = ["G10_NODES", "G10_WEIGHTS", "total_energy"]

@@ -176,10 +176,16 @@ def _alpha_sing_kernel(h1: NDArray[np.float64], h2: NDArray[np.float64],
                 A[8, idx[k]] = B[8, k]
         work = np.empty(25)
         for j in range(m):
+            i = s0 + j
+            # an invalid design (check_design's rule; NaN fails every test) gives
+            # NaN, so the caller validates only when one is there
+            if not (h1[i] >= 0.0 and h2[i] >= 0.0 and h3[i] >= 0.0 and l1[i] > 0.0
+                    and l2[i] > 0.0 and h1[i] + h2[i] + h3[i] + l1[i] + l2[i] < math.inf):
+                out[i] = math.nan
+                continue
             # p(0) must be decided for the lock-step certificate (it assumes c0 < 0)
             r = A[8, j] if abs(A[0, j]) > A[5, j] + 16.0 * rootfinding._EPS * A[9, j] else -1.0
             if r < 0.0:
-                i = s0 + j
                 _K, P, Q, R, S = _coefficients(h1[i], h2[i], h3[i], l1[i], l2[i])
                 size = h1[i] + h2[i] + h3[i] + l1[i] + l2[i]
                 # d(rho1^2)/d alpha, eq. (10)
@@ -200,13 +206,16 @@ def alpha_sing(h1: ArrayLike, h2: ArrayLike, h3: ArrayLike, l1: ArrayLike,
     naming the parameter if any design is invalid.
     """
     arrays = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64) for v in (h1, h2, h3, l1, l2)))
-    check_design(*arrays)
     shape = arrays[0].shape
     flat = [np.ascontiguousarray(a).ravel() for a in arrays]
     out = np.empty(flat[0].size)
     if out.size:
         _alpha_sing_kernel(*flat, out)  # type: ignore[call-arg]
-    for i in np.flatnonzero(out < 0):
+    # one pass finds both the invalid designs (NaN) and the undecided ones (-1)
+    rest = np.flatnonzero(~(out >= 0))
+    if rest.size and np.isnan(out[rest]).any():
+        check_design(*arrays)  # raises, naming the parameter
+    for i in rest:
         out[i] = alpha_sing_certified(Segment(*(float(a[i]) for a in flat)))
     return out.reshape(shape)
 
