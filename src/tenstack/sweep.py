@@ -32,6 +32,7 @@ import os
 import threading
 import time
 from collections.abc import Callable, Iterator
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -167,9 +168,14 @@ def write_chunk(out: Path, index: int, columns: dict[str, NDArray[Any]]) -> int:
     rows = len(columns["index"])
     final = out / chunk_file(index)
     tmp = out / f".{final.name}.{os.getpid()}.{threading.get_ident()}.tmp"
+    # dictionary pages only where they pay (grid values repeat; results do
+    # not), delta-coded indices, fast zstd: ~9 bytes a design, at ~8e6 designs/s
+    plain = {"index", *QUANTITIES}
     try:
         pq.write_table(_table(columns), tmp, row_group_size=max(rows, 1),
-                       compression="zstd")
+                       compression="zstd", compression_level=1,
+                       use_dictionary=[c for c in columns if c not in plain],
+                       column_encoding={"index": "DELTA_BINARY_PACKED"})
         os.replace(tmp, final)
     except BaseException:
         tmp.unlink(missing_ok=True)
@@ -295,13 +301,28 @@ def run_sweep(spec: SweepSpec, out: str | os.PathLike[str], *, resume: bool = Fa
         todo = todo[:max(0, int(max_chunks))]
     computed = 0
     computed_designs = 0
-    for i, cols in (mapper or local_mapper)(spec, todo):
-        rows = write_chunk(path, i, cols)
-        finished += rows
-        computed += 1
-        computed_designs += rows
-        if progress is not None:
-            progress(finished, total)
+    # one writer thread: chunk i is written while chunk i+1 is computed (the
+    # kernels and pyarrow both release the GIL); at most one write is pending,
+    # so at most two chunks are in memory here
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="tenstack-writer") as pool:
+        pending: Future[int] | None = None
+        for i, cols in (mapper or local_mapper)(spec, todo):
+            if pending is not None:
+                rows = pending.result()
+                finished += rows
+                computed += 1
+                computed_designs += rows
+                if progress is not None:
+                    progress(finished, total)
+            pending = pool.submit(write_chunk, path, i, cols)
+            del cols
+        if pending is not None:
+            rows = pending.result()
+            finished += rows
+            computed += 1
+            computed_designs += rows
+            if progress is not None:
+                progress(finished, total)
     return SweepResult(path, total, spec.chunk_count, computed, len(done),
                        time.perf_counter() - t0, computed_designs)
 
