@@ -30,7 +30,7 @@ from tenstack.singularity import (
 )
 
 sys.path.insert(0, os.path.dirname(__file__))
-from bench_alpha_sing import numpy_roots_loop, paper_designs  # noqa: E402
+from bench_alpha_sing import numpy_roots_loop, paper_designs
 
 
 def best_rate(n: int, fn: Callable[[], object], repeat: int = 5) -> float:
