@@ -203,12 +203,27 @@ def _wait(driver, predicate, timeout: float = 60.0):
     return WebDriverWait(driver, timeout, poll_frequency=0.1).until(lambda d: predicate(d))
 
 
+def _element(driver, css: str):
+    """The element once it exists (Dash renders some components asynchronously)."""
+    return _wait(driver, lambda d: next(iter(d.find_elements("css selector", css)), None))
+
+
 def _text(driver, element_id: str) -> str:
     return driver.find_element("id", element_id).text
 
 
+SLIDERS = 15  # design 6, springs 3, alpha, segments, stack commands 4
+
+
 def _open(driver, url: str) -> str:
+    """Load the page; wait until the first answers arrived and every slider is drawn.
+
+    Dash loads the slider and graph code asynchronously, so the text can be
+    there before the thumbs are.
+    """
     driver.get(url)
+    _wait(driver, lambda d: len(d.find_elements("css selector", "[role=slider]")) == SLIDERS)
+    _wait(driver, lambda d: _trace(d, "energy-graph", "E") and _trace(d, "stack-graph", "tip"))
     return _wait(driver, lambda d: _text(d, "alpha-sing-value") or False)
 
 
@@ -298,7 +313,7 @@ def test_browser_loads_and_saves_design_files(server, browser, downloads, tmp_pa
     design = Design(Segment(0.0, 1.5, 0.0, 2.0, 1.0), Springs(2.0, 2.0, free_length_ratio=0.3))
     path = tmp_path / "upload.toml"
     path.write_text(dump_design(design), encoding="utf-8")
-    browser.find_element("css selector", "#upload-design input[type=file]").send_keys(str(path))
+    _element(browser, "#upload-design input[type=file]").send_keys(str(path))
     shown = _wait(browser, lambda d: (t := _text(d, "alpha-sing-value")) != first and t)
     assert shown == alpha_sing_text(singularities(design.segment).alpha_sing)
     values = _slider_values(browser)
@@ -315,7 +330,7 @@ def test_browser_loads_and_saves_design_files(server, browser, downloads, tmp_pa
     # a broken file is refused with a message and changes nothing
     bad = tmp_path / "bad.toml"
     bad.write_text("[segment]\nh1 = 1\n", encoding="utf-8")
-    browser.find_element("css selector", "#upload-design input[type=file]").send_keys(str(bad))
+    _element(browser, "#upload-design input[type=file]").send_keys(str(bad))
     _wait(browser, lambda d: "not loaded" in _text(d, "file-status"))
     assert "missing key segment.h2" in _text(browser, "file-status")
     assert _text(browser, "alpha-sing-value") == shown
@@ -375,7 +390,7 @@ def test_browser_taper_mode_and_map_axes(server, browser):
     assert shown == alpha_sing_text(singularities(seg).alpha_sing)
     assert "unstable" in _text(browser, "stability-verdict")  # Fig. 3 (right) of the paper
     # put lambda on the map's x axis: the heat map is the batch kernel over it
-    browser.find_element("id", "map-x").click()
+    _element(browser, "#map-x").click()
     option = _wait(browser, lambda d: next((o for o in d.find_elements(
         "css selector", "[role=option]") if o.text.strip() == "lambda"), None))
     option.click()
