@@ -207,6 +207,9 @@ def segment_animation(segment: Segment, springs: Springs | None = None, *,
     springs = Springs() if springs is None else springs
     report = energy_report(segment, springs)
     a_s = report.alpha_sing
+    if a_s <= 0:
+        raise ValueError("alpha_sing = 0: the home pose is singular, the segment has no "
+                         "travel to sweep")
     alphas = sweep(a_s, frames, reach)
     all_pts = segment.points(np.concatenate([alphas, [0.0]]))
     e_now = energy(segment, springs, alphas)
