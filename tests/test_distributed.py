@@ -102,3 +102,28 @@ def test_unreachable_scheduler_is_one_line_exit_2(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.startswith("tenstack: error:") and err.count("\n") == 1
     assert not (tmp_path / "x").exists()
+
+
+def test_grid_search_on_the_cluster_is_the_local_one(cluster):
+    from tenstack.optimize import grid_search
+
+    space = paper_space(6)
+    with dask_client(scheduler=cluster.scheduler_address) as client:
+        for objective, kw in (("alpha_sing", {}), ("energy", {"target": 0.6,
+                                                               "workspace_tol": 0.05}),
+                              ("pareto", {})):
+            here = grid_search(space, objective, chunk_size=200, **kw)
+            there = grid_search(space, objective, chunk_size=200, client=client, **kw)
+            assert here.success and there.success
+            assert json.dumps(here.to_dict(), sort_keys=True, default=str) == \
+                json.dumps(there.to_dict(), sort_keys=True, default=str)
+
+
+def test_cli_optimize_on_the_cluster(cluster, capsys):
+    args = ["optimize", "--points", "6", "--chunk-size", "300", "--json", "--quiet"]
+    assert main(args) == 0
+    local = capsys.readouterr().out
+    assert main([*args, "--scheduler", cluster.scheduler_address]) == 0
+    assert capsys.readouterr().out == local
+    assert main([*args, "--workers", "1", "--scheduler", cluster.scheduler_address]) == 2
+    assert "not both" in capsys.readouterr().err

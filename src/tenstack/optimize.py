@@ -25,7 +25,7 @@ smallest designs; fix ``l1`` (an :class:`Axis` of one value) to compare shapes.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 from scipy import optimize as sopt
 
 from tenstack import energy as _energy
-from tenstack.designspace import DesignSpace, designs_at, iter_chunks
+from tenstack.designspace import DesignSpace, chunk, chunk_count, designs_at
 from tenstack.segment import PARAMETERS
 from tenstack.singularity import alpha_sing
 
@@ -172,6 +172,27 @@ def _scores(objective: str, params: dict[str, FloatArray], springs: _energy.Spri
     return a, a, et
 
 
+def _chunk_scores(space: DesignSpace, chunk_size: int, index: int, objective: str,
+                  springs: _energy.Springs, target: float | None, workspace_tol: float
+                  ) -> tuple[int, int, FloatArray, FloatArray, FloatArray]:
+    """(start, stop, score, alpha_sing, E_t) of chunk ``index``: a pure function of
+    its arguments, the unit of work a Dask worker can run."""
+    ch = chunk(space, chunk_size, index)
+    return (ch.start, ch.stop, *_scores(objective, ch.params, springs, target, workspace_tol))
+
+
+def _scored_chunks(space: DesignSpace, chunk_size: int, objective: str,
+                   springs: _energy.Springs, target: float | None, workspace_tol: float,
+                   client: Any | None) -> Iterator[tuple[int, int, FloatArray, FloatArray,
+                                                         FloatArray]]:
+    """:func:`_chunk_scores` of every chunk in order: here, or on ``client``'s cluster."""
+    from tenstack.distributed import map_chunks
+
+    args = [(space, chunk_size, i, objective, springs, target, workspace_tol)
+            for i in range(chunk_count(space, chunk_size))]
+    yield from map_chunks(client, _chunk_scores, args)
+
+
 def _check(objective: str, target: float | None, tol: float, chunk_size: int) -> None:
     if objective not in OBJECTIVES:
         raise ValueError(f"objective must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
@@ -209,7 +230,8 @@ def grid_search(space: DesignSpace, objective: str = "alpha_sing", *,
                 chunk_size: int = 1 << 20, keep: int = 100_000,
                 max_candidates: int = 10_000_000,
                 tie_break: Sequence[tuple[str, str]] = DEFAULT_TIE_BREAK,
-                progress: ProgressCallback | None = None) -> GridResult:
+                progress: ProgressCallback | None = None,
+                client: Any | None = None) -> GridResult:
     """Evaluate every design of ``space`` and return the optimum and optimal set.
 
     Streams the grid in chunks (memory O(chunk_size + candidates)); keeps the
@@ -217,7 +239,9 @@ def grid_search(space: DesignSpace, objective: str = "alpha_sing", *,
     and prunes when the best improves. ``tol`` defaults to :data:`DEFAULT_TOL`
     rad for ``alpha_sing`` and 1e-9 relative for ``energy``. Fails (``success``
     False) if no design is feasible or the candidate set outgrows
-    ``max_candidates``.
+    ``max_candidates``. With a Dask ``client`` (:mod:`tenstack.distributed`)
+    the chunks are scored on its cluster and folded here in the same order:
+    the same result.
     """
     springs = _energy.Springs() if springs is None else springs
     rule = tuple(tie_break)
@@ -228,14 +252,14 @@ def grid_search(space: DesignSpace, objective: str = "alpha_sing", *,
     if progress is not None:
         progress(0, total)
     if objective == "pareto":
-        return _pareto(space, springs, chunk_size, keep, progress)
+        return _pareto(space, springs, chunk_size, keep, progress, client)
     best = -np.inf
     cand_idx: list[NDArray[np.int64]] = []
     cand_score: list[FloatArray] = []
     stored = 0
-    for ch in iter_chunks(space, chunk_size):
-        score, _a, _et = _scores(objective, ch.params, springs, target, workspace_tol)
-        done += len(ch)
+    for start, stop, score, _a, _et in _scored_chunks(space, chunk_size, objective, springs,
+                                                      target, workspace_tol, client):
+        done += stop - start
         m = float(score.max()) if score.size else -np.inf
         if m > best:
             best = m
@@ -246,7 +270,7 @@ def grid_search(space: DesignSpace, objective: str = "alpha_sing", *,
         if math.isfinite(best):
             sel = score >= _threshold(objective, best, tol_)
             if sel.any():
-                cand_idx.append(np.flatnonzero(sel) + ch.start)
+                cand_idx.append(np.flatnonzero(sel) + start)
                 cand_score.append(score[sel])
                 stored += int(sel.sum())
         if stored > max_candidates:
@@ -289,20 +313,20 @@ def _threshold(objective: str, best: float, tol: float) -> float:
 
 
 def _pareto(space: DesignSpace, springs: _energy.Springs, chunk_size: int, keep: int,
-            progress: ProgressCallback | None) -> GridResult:
+            progress: ProgressCallback | None, client: Any | None = None) -> GridResult:
     """Non-dominated designs for (alpha_sing max, E_t min), streamed chunk by chunk."""
     front_idx = np.empty(0, dtype=np.int64)
     front_a = np.empty(0)
     front_e = np.empty(0)
     done = 0
-    for ch in iter_chunks(space, chunk_size):
-        _s, a, et = _scores("pareto", ch.params, springs, None, 0.0)
-        idx = np.concatenate([front_idx, np.arange(ch.start, ch.stop, dtype=np.int64)])
+    for start, stop, _s, a, et in _scored_chunks(space, chunk_size, "pareto", springs, None,
+                                                 0.0, client):
+        idx = np.concatenate([front_idx, np.arange(start, stop, dtype=np.int64)])
         aa = np.concatenate([front_a, a])
         ee = np.concatenate([front_e, et])
         keep_mask = _non_dominated(aa, ee, idx)
         front_idx, front_a, front_e = idx[keep_mask], aa[keep_mask], ee[keep_mask]
-        done += len(ch)
+        done += stop - start
         if progress is not None:
             progress(done, space.size)
     order = np.lexsort((front_idx, front_a))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 import re
 from pathlib import Path
@@ -124,6 +125,10 @@ def optimize_cmd(
                    ] = False,
     json: Annotated[bool, typer.Option("--json", help="print JSON (radians)")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no progress bar")] = False,
+    scheduler: Annotated[str | None, typer.Option(
+        help="run the grid search on this Dask scheduler, tcp://HOST:PORT")] = None,
+    workers: Annotated[int | None, typer.Option(
+        help="run the grid search on a local Dask cluster of N worker processes")] = None,
 ) -> None:
     """Search a design space for the largest alpha_sing, the least E_t, or the Pareto front.
 
@@ -151,12 +156,23 @@ def optimize_cmd(
         raise ValueError(f"--csv is a directory: {csv}")
     out: dict[str, Any] = {"space": space.to_dict(), "objective": objective}
     grid = None
+    if scheduler is not None and workers is not None:
+        raise ValueError("give --scheduler or --workers, not both")
     if method in ("grid", "both"):
-        with progress_bar(quiet or json) as bar:
+        from tenstack.distributed import check_scheduler_address, check_workers, dask_client
+
+        if scheduler is not None:
+            check_scheduler_address(scheduler)
+        if workers is not None:
+            check_workers(workers)
+        with progress_bar(quiet or json) as bar, contextlib.ExitStack() as stack:
+            client = (stack.enter_context(dask_client(scheduler, workers))
+                      if scheduler is not None or workers is not None else None)
             task = bar.add_task("grid search", total=space.size)
             grid = grid_search(space, objective, springs=springs, target=tgt,
                                workspace_tol=wtol, tol=tol, chunk_size=chunk_size,
-                               progress=lambda d, t: bar.update(task, completed=d))
+                               progress=lambda d, t: bar.update(task, completed=d),
+                               client=client)
         out["grid"] = grid.to_dict()
     de = None
     if method in ("de", "both"):
