@@ -261,3 +261,22 @@ def test_home_length_scaling_and_paper_example():
     assert np.allclose(kernels.total_energy(*(d * 3).T), 9 * kernels.total_energy(*d.T),
                        rtol=1e-12, atol=0)
     assert home_length(0, 1, 0, 1, 1) == 1.0
+
+
+@pytest.mark.parametrize("command", [
+    ["singularities", "--h1", "1", "--h2", "1", "--h3", "1", "--l1", "1", "--l2", "1", "--json"],
+    ["energy", "--h1", "0", "--h2", "1", "--h3", "0", "--l1", "1", "--l2", "1", "--json"],
+])
+def test_single_design_commands_compile_nothing(command, tmp_path):
+    """No numba compilation on a one-design command's path: with an empty cache
+    directory, numba would leave its cache files there had it compiled anything."""
+    import subprocess
+    import sys
+
+    env = {**__import__("os").environ, "NUMBA_CACHE_DIR": str(tmp_path / "nbcache")}
+    proc = subprocess.run([sys.executable, "-m", "tenstack", *command], env=env,
+                          capture_output=True, text=True, timeout=120, check=False)
+    assert proc.returncode == 0, proc.stderr
+    assert "alpha_sing" in proc.stdout
+    made = list((tmp_path / "nbcache").rglob("*")) if (tmp_path / "nbcache").exists() else []
+    assert not [p for p in made if p.suffix in (".nbi", ".nbc")]
