@@ -127,3 +127,12 @@ def test_cli_optimize_on_the_cluster(cluster, capsys):
     assert capsys.readouterr().out == local
     assert main([*args, "--workers", "1", "--scheduler", cluster.scheduler_address]) == 2
     assert "not both" in capsys.readouterr().err
+
+
+def test_cli_sweep_with_a_local_worker_process(tmp_path, local_table, capsys):
+    out = tmp_path / "workers"
+    code = main(["sweep", "--out", str(out), "--points", "7", "--chunk-size", "300",
+                 "--energy", "--workers", "1", "--quiet", "--json"])
+    assert code == 0
+    assert json.loads(capsys.readouterr().out)["runner"] == "dask LocalCluster x1"
+    same(read_sweep(out), local_table)
