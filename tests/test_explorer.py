@@ -355,6 +355,11 @@ def test_stack_view_is_the_statics_equilibrium():
         float(home.readout.split("cable lengths ")[1].split(",")[0]), abs=1e-4)
     with pytest.raises(ValueError, match="mode"):
         stack_view(design, 3, "angle", (0.0, 0.0))
+    # degenerate designs are reported on the page, not raised into the server
+    limp = stack_view(Design(design.segment, Springs(0.0, 0.0)), 3, "tension", (1.0, 0.0))
+    assert not limp.stable and "no springs" in limp.verdict
+    flat = stack_view(Design(Segment(0.0, 0.0, 0.0, 1.0, 1.0)), 2, "tension", (0.5, 0.0))
+    assert not flat.stable and flat.tip is None
 
 
 @pytest.mark.browser

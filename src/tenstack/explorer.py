@@ -507,7 +507,21 @@ def stack_view(design: Design, segments: int, mode: str, command: tuple[float, f
     else:
         raise ValueError(f"stack mode must be 'tension' or 'length', got {mode!r}")
     s = np.linspace(0.0, 1.0, STACK_PATH_STEPS)[:, None]
-    traj = statics.trajectory(stack, start + s * (target - start), mode=smode)  # type: ignore[arg-type]
+    if design.springs.k1 == 0 and design.springs.k2 == 0:
+        # without springs nothing holds the stack against the cables (and the
+        # solver can search for a long time): say so instead of asking statics
+        fig = pp.stack_figure(stack, np.zeros(stack.n), title="Stack: no springs")
+        return StackView(fig, "no springs (k1 = k2 = 0): no elastic equilibrium to show",
+                         False, f"home cable lengths {home[0]:.4f}, {home[1]:.4f}", None, None)
+    try:
+        traj = statics.trajectory(stack, start + s * (target - start),
+                                  mode=smode)  # type: ignore[arg-type]
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
+        # degenerate designs (e.g. a zero-length cable at home) can defeat the
+        # solver; the page says so instead of freezing the stack panel
+        fig = pp.stack_figure(stack, np.zeros(stack.n), title="Stack: statics failed")
+        return StackView(fig, f"statics failed: {exc}", False,
+                         f"home cable lengths {home[0]:.4f}, {home[1]:.4f}", None, None)
     ok = np.asarray(traj.ok, dtype=bool)
     path = np.asarray(traj.tips)[ok, :2]
     if not ok[-1]:
