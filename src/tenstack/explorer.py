@@ -501,9 +501,9 @@ def stack_view(design: Design, segments: int, mode: str, command: tuple[float, f
     home = cable_lengths(stack, np.zeros(stack.n))
     u = np.asarray(command, dtype=float)
     if mode == "tension":
-        start, target, smode = np.zeros(2), u, "tension"
+        start, target = np.zeros(2), u
     elif mode == "length":
-        start, target, smode = home, home + u, "length"
+        start, target = home, home + u
     else:
         raise ValueError(f"stack mode must be 'tension' or 'length', got {mode!r}")
     s = np.linspace(0.0, 1.0, STACK_PATH_STEPS)[:, None]
@@ -515,7 +515,7 @@ def stack_view(design: Design, segments: int, mode: str, command: tuple[float, f
                          False, f"home cable lengths {home[0]:.4f}, {home[1]:.4f}", None, None)
     try:
         traj = statics.trajectory(stack, start + s * (target - start),
-                                  mode=smode)  # type: ignore[arg-type]
+                                  mode="tension" if mode == "tension" else "length")
     except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
         # degenerate designs (e.g. a zero-length cable at home) can defeat the
         # solver; the page says so instead of freezing the stack panel
