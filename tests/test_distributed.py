@@ -136,3 +136,14 @@ def test_cli_sweep_with_a_local_worker_process(tmp_path, local_table, capsys):
     assert code == 0
     assert json.loads(capsys.readouterr().out)["runner"] == "dask LocalCluster x1"
     same(read_sweep(out), local_table)
+
+
+def test_chunk_files_are_byte_identical_local_and_on_the_cluster(tmp_path, cluster):
+    small = SweepSpec(paper_space(5), chunk_size=200, quantities=("alpha_sing", "total_energy"))
+    run_sweep(small, tmp_path / "here")
+    with dask_client(scheduler=cluster.scheduler_address) as client:
+        run_sweep(small, tmp_path / "there", mapper=dask_mapper(client))
+    names = sorted(p.name for p in (tmp_path / "here").glob("chunk-*.parquet"))
+    assert len(names) == small.chunk_count
+    for name in names:
+        assert (tmp_path / "here" / name).read_bytes() == (tmp_path / "there" / name).read_bytes()

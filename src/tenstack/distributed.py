@@ -23,9 +23,7 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any, TypeVar
 
-from numpy.typing import NDArray
-
-from tenstack.sweep import ChunkMapper, SweepSpec, evaluate_chunk
+from tenstack.sweep import ChunkData, ChunkMapper, SweepSpec, evaluate_encoded
 
 T = TypeVar("T")
 
@@ -99,8 +97,10 @@ def dask_mapper(client: Any, threads_per_chunk: int | None = None,
     if threads is None and _is_local(client):
         threads = max(1, (os.cpu_count() or 1) // _worker_threads(client))
 
-    def run(spec: SweepSpec, todo: list[int]) -> Iterator[tuple[int, dict[str, NDArray[Any]]]]:
-        yield from map_unordered(client, evaluate_chunk, [(spec, i, threads) for i in todo],
+    def run(spec: SweepSpec, todo: list[int]) -> Iterator[tuple[int, ChunkData]]:
+        # workers encode the Parquet file themselves: less to send, and the
+        # compression runs in parallel
+        yield from map_unordered(client, evaluate_encoded, [(spec, i, threads) for i in todo],
                                  todo, in_flight)
 
     return run

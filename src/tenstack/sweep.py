@@ -160,32 +160,57 @@ def _table(columns: dict[str, NDArray[Any]]) -> pa.Table:
     return pa.table({k: pa.array(v) for k, v in columns.items()})
 
 
-def write_chunk(out: Path, index: int, columns: dict[str, NDArray[Any]]) -> int:
-    """Write chunk ``index`` as one Parquet file (one row group), atomically,
-    then record it in the journal. Returns its row count."""
+@dataclass(frozen=True)
+class EncodedChunk:
+    """A chunk's Parquet file as bytes (what a Dask worker sends back: about 9
+    bytes a design instead of 8 per column)."""
+
+    rows: int
+    data: bytes
+
+
+def encode_chunk(columns: dict[str, NDArray[Any]]) -> EncodedChunk:
+    """The chunk as one Parquet file (one row group), in memory."""
+    import pyarrow as pa
     import pyarrow.parquet as pq
 
     rows = len(columns["index"])
+    sink = pa.BufferOutputStream()
+    # dictionary pages only where they pay (grid values repeat; results do
+    # not), delta-coded indices, fast zstd: ~9 bytes a design
+    plain = {"index", *QUANTITIES}
+    pq.write_table(_table(columns), sink, row_group_size=max(rows, 1),
+                   compression="zstd", compression_level=1,
+                   use_dictionary=[c for c in columns if c not in plain],
+                   column_encoding={"index": "DELTA_BINARY_PACKED"})
+    return EncodedChunk(rows, sink.getvalue().to_pybytes())
+
+
+def evaluate_encoded(spec: SweepSpec, index: int, threads: int | None = None) -> EncodedChunk:
+    """:func:`evaluate_chunk` then :func:`encode_chunk` (the task of a Dask worker)."""
+    return encode_chunk(evaluate_chunk(spec, index, threads))
+
+
+def write_chunk(out: Path, index: int,
+                chunk_data: dict[str, NDArray[Any]] | EncodedChunk) -> int:
+    """Write chunk ``index`` (columns, or already encoded) as its Parquet file,
+    atomically, then record it in the journal. Returns its row count."""
+    enc = chunk_data if isinstance(chunk_data, EncodedChunk) else encode_chunk(chunk_data)
     final = out / chunk_file(index)
     tmp = out / f".{final.name}.{os.getpid()}.{threading.get_ident()}.tmp"
-    # dictionary pages only where they pay (grid values repeat; results do
-    # not), delta-coded indices, fast zstd: ~9 bytes a design, at ~8e6 designs/s
-    plain = {"index", *QUANTITIES}
     try:
-        pq.write_table(_table(columns), tmp, row_group_size=max(rows, 1),
-                       compression="zstd", compression_level=1,
-                       use_dictionary=[c for c in columns if c not in plain],
-                       column_encoding={"index": "DELTA_BINARY_PACKED"})
+        with open(tmp, "wb") as f:
+            f.write(enc.data)
         os.replace(tmp, final)
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
-    line = json.dumps({"chunk": index, "file": final.name, "rows": rows}, sort_keys=True)
+    line = json.dumps({"chunk": index, "file": final.name, "rows": enc.rows}, sort_keys=True)
     with open(out / JOURNAL, "a", encoding="utf-8") as f:
         f.write(line + "\n")
         f.flush()
         os.fsync(f.fileno())
-    return rows
+    return enc.rows
 
 
 def _manifest(spec: SweepSpec) -> dict[str, Any]:
@@ -268,11 +293,13 @@ class SweepResult:
         return d
 
 
-#: Maps chunk indices to their columns, in any order: (index, columns) pairs.
-ChunkMapper = Callable[[SweepSpec, list[int]], Iterator[tuple[int, dict[str, NDArray[Any]]]]]
+#: What a mapper hands back for one chunk: its columns, or its encoded file.
+ChunkData = dict[str, NDArray[Any]] | EncodedChunk
+#: Maps chunk indices to their data, in any order: (index, data) pairs.
+ChunkMapper = Callable[[SweepSpec, list[int]], Iterator[tuple[int, ChunkData]]]
 
 
-def local_mapper(spec: SweepSpec, todo: list[int]) -> Iterator[tuple[int, dict[str, NDArray[Any]]]]:
+def local_mapper(spec: SweepSpec, todo: list[int]) -> Iterator[tuple[int, ChunkData]]:
     """Evaluate the chunks one after another in this process."""
     for i in todo:
         yield i, evaluate_chunk(spec, i)
@@ -352,11 +379,15 @@ def is_complete(out: str | os.PathLike[str]) -> bool:
 
 __all__ = [
     "QUANTITIES",
+    "ChunkData",
     "ChunkMapper",
+    "EncodedChunk",
     "ProgressCallback",
     "SweepResult",
     "SweepSpec",
+    "encode_chunk",
     "evaluate_chunk",
+    "evaluate_encoded",
     "finished_chunks",
     "is_complete",
     "local_mapper",
