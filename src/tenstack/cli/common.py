@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 import inspect
 import math
+import typing
 from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated, Any, TypeVar
@@ -51,10 +52,16 @@ def _with_options(options: dict[str, tuple[Any, str]], build: Callable[..., Any]
 
     def decorate(func: F) -> F:
         sig = inspect.signature(func)
+        # Resolve string annotations (``from __future__ import annotations``) in the
+        # command's own module: typer would otherwise look them up in this one and
+        # lose the options' help texts.
+        hints = typing.get_type_hints(func, include_extras=True)
+        own = [p.replace(annotation=hints.get(p.name, p.annotation))
+               for p in sig.parameters.values() if p.name != target]
         extra = [inspect.Parameter(n, inspect.Parameter.KEYWORD_ONLY, default=None,
                                    annotation=Annotated[ann, _opt(h)])
                  for n, (ann, h) in options.items()]
-        params = [p for p in sig.parameters.values() if p.name != target] + extra
+        params = own + extra
 
         @functools.wraps(func)
         def wrapper(*args: Any, **kwargs: Any) -> Any:
