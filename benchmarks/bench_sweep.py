@@ -6,9 +6,10 @@
    the size of the Parquet output.
 2. The same sweep code over a smaller space (default 40 points per axis,
    2.56 x 10^6 designs -- pass another with --scaling-points) runs locally and on a
-   LocalCluster of 1 and 2 worker processes on 127.0.0.1, each worker using
-   cores / workers numba threads; designs per second and speed-up are
+   LocalCluster of 1 and 2 worker processes on 127.0.0.1; designs per second and speed-up are
    printed, and the outputs are checked bit-identical to the local run.
+   Workers use 1 numba thread each (so only the worker count varies), then
+   one worker with all cores for comparison.
 
     python benchmarks/bench_sweep.py [--points 100] [--scaling-points 40] [--energy]
 
@@ -75,19 +76,19 @@ def scaling(points: int, chunk_size: int, work: Path) -> None:
     print(f"sweep scaling: {spec.space.size:,} designs, alpha_sing, chunks of {chunk_size:,}")
     print(f"  local (numba, {os.cpu_count()} threads)    : {local:>12,.0f} designs/s")
     base = None
-    for workers in (1, 2):
+    # numba threads per task fixed at 1 first, so the worker count alone varies
+    for workers, threads in ((1, 1), (2, 1), (1, os.cpu_count() or 1)):
         with dask_client(workers=workers) as client:
-            mapper = dask_mapper(client)
-            run_sweep(warm, work / f"warm-{workers}", mapper=mapper)  # load numba's cache
+            mapper = dask_mapper(client, threads_per_chunk=threads)
+            run_sweep(warm, work / f"warm-{workers}-{threads}", mapper=mapper)  # numba cache
             t0 = time.perf_counter()
-            run_sweep(spec, work / f"dask-{workers}", mapper=mapper)
+            run_sweep(spec, work / f"dask-{workers}-{threads}", mapper=mapper)
             rate = spec.space.size / (time.perf_counter() - t0)
-        got = read_sweep(work / f"dask-{workers}", ["alpha_sing"]).column(0).to_numpy()
-        same = np.array_equal(got.view(np.int64), ref.view(np.int64))
+        got = read_sweep(work / f"dask-{workers}-{threads}", ["alpha_sing"]).column(0)
+        same = np.array_equal(got.to_numpy().view(np.int64), ref.view(np.int64))
         base = base or rate
-        threads = max(1, (os.cpu_count() or 1) // workers)
-        print(f"  Dask, {workers} worker(s) x {threads} thread(s) : {rate:>12,.0f} designs/s  "
-              f"(x{rate / base:.2f}; bit-identical to local: {same})")
+        print(f"  Dask, {workers} worker(s) x {threads} numba thread(s): {rate:>12,.0f} "
+              f"designs/s  (x{rate / base:.2f} of 1 x 1; bit-identical to local: {same})")
 
 
 def main() -> None:
