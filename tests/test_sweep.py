@@ -87,8 +87,10 @@ def test_a_chunk_file_without_journal_line_is_recomputed(tmp_path):
     out = tmp_path / "out"
     run_sweep(s, out, max_chunks=1)
     (out / "chunk-00000001.parquet").write_bytes(b"torn")  # a stray partial file
+    (out / ".chunk-00000002.parquet.123.456.tmp").write_bytes(b"cut")  # an interrupted write
     res = run_sweep(s, out, resume=True)
     assert res.computed == 4
+    assert not list(out.glob(".*.tmp"))
     assert read_sweep(out).num_rows == 2401
 
 

@@ -257,6 +257,8 @@ def _prepare(spec: SweepSpec, out: Path, resume: bool) -> dict[int, int]:
         if old != json.loads(json.dumps(_manifest(spec))):
             raise ValueError(f"{out} holds a different sweep (design space, chunk size, "
                              "quantities or springs differ); choose another --out")
+        for stale in out.glob(".chunk-*.parquet.*.tmp"):  # a write the interruption cut
+            stale.unlink(missing_ok=True)
         journal = out / JOURNAL
         if journal.exists() and journal.stat().st_size:
             with open(journal, "rb+") as f:
