@@ -49,7 +49,7 @@ G10_NODES, G10_WEIGHTS = np.polynomial.legendre.leggauss(10)
 #: Most panels of the graded mesh (the last one is T 2^-(n-1) long).
 _MAX_PANELS = 50
 #: Designs per block of the lock-step quadrature.
-_BLOCK = 256
+_BLOCK = 1024
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 _coefficients = _jit(rho_squared_coefficients)
@@ -175,20 +175,24 @@ def _total_energy_kernel(h1: FloatArray, h2: FloatArray, h3: FloatArray, l1: Flo
             if T > 0.0 and l0[j] != 0.0:
                 dist = _kink_distance(c0, c1, c2, c3, c4, T)
                 k = 1
-                while k < _MAX_PANELS and 0.5 ** (k - 1) * T > dist:
+                last = T  # length of the last panel, T 2^-(k-1) (halving is exact)
+                while k < _MAX_PANELS and last > dist:
+                    last *= 0.5
                     k += 1
                 panels[j] = k
                 most = max(most, k)
         lo = 0.0
+        gap = 0.5  # 1 - hi of the inner panel p: 2^-(p+1), exact
         for p in range(most):
             na = 0
             for j in range(m):
                 if panels[j] > p:
                     idx[na] = j
                     na += 1
-            hi = 1.0 - 0.5 ** (p + 1)
+            hi = 1.0 - gap
             _panel_sums(C, idx, na, lo, hi, panels, p, xs, ws, acc, work)
             lo = hi
+            gap *= 0.5
         for j in range(m):
             i = s0 + j
             irho = 2.0 * acc[j]
