@@ -7,7 +7,9 @@ import mpmath
 import numba
 import numpy as np
 import pytest
+from hypothesis import given
 
+from strategies import designs
 from tenstack import energy, kernels, rootfinding
 from tenstack.segment import Segment, home_length, rho_squared_coefficients
 from tenstack.singularity import _alpha_sing_kernel, alpha_sing, eq10_coefficients, singularities
@@ -90,9 +92,9 @@ def test_each_alpha_sing_route_is_right_whenever_it_answers(route):
     adv = adversarial_designs()
     fn = {"lockstep": route_lockstep, "mirror": lambda d: route_lockstep(d, "mirror"),
           "isolation": route_isolation}[route]
-    for designs in (rnd, adv):
-        got = fn(designs)
-        for d, g in zip(designs, got, strict=True):
+    for batch in (rnd, adv):
+        got = fn(batch)
+        for d, g in zip(batch, got, strict=True):
             if g >= 0:
                 assert certified_error(d, g) <= 1e-9, (route, d, g)
     decided = np.mean(fn(rnd) >= 0)
@@ -280,3 +282,23 @@ def test_single_design_commands_compile_nothing(command, tmp_path):
     assert "alpha_sing" in proc.stdout
     made = list((tmp_path / "nbcache").rglob("*")) if (tmp_path / "nbcache").exists() else []
     assert not [p for p in made if p.suffix in (".nbi", ".nbc")]
+
+
+@given(designs())
+def test_alpha_sing_kernel_against_certified_on_hypothesis_designs(d):
+    # designs() reaches the corners: zero links, the smallest plates, h up to 2
+    got = float(alpha_sing(*d)[()])
+    assert certified_error(d, got) <= 1e-9
+    row = np.array([d])
+    assert route_isolation(row)[0] < 0 or certified_error(d, route_isolation(row)[0]) <= 1e-9
+    lock = route_lockstep(row)[0]
+    assert lock < 0 or certified_error(d, lock) <= 1e-9
+
+
+@given(designs())
+def test_total_energy_kernel_against_the_library_on_hypothesis_designs(d):
+    seg = Segment(*d)
+    a = singularities(seg).alpha_sing
+    ref = energy.total_energy(seg, energy.Springs(), a)
+    got = float(kernels.total_energy(*d, alpha_sing=a)[()])
+    assert got == pytest.approx(ref, rel=1e-9, abs=1e-12 * max(sum(d), 1e-300) ** 2)
