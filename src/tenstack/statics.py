@@ -83,6 +83,10 @@ from tenstack.stack import Stack, cable_lengths, plate_centres, segment_names
 FloatArray = NDArray[np.float64]
 Mode = Literal["tension", "length"]
 
+#: Equilibria are sought with every |alpha_i| <= pi: at alpha = pi a segment is
+#: folded flat (its plate turned a full turn); the model is 2 pi periodic beyond.
+ALPHA_LIMIT = math.pi
+
 __all__ = [
     "Compliance",
     "CriticalLoad",
@@ -368,10 +372,10 @@ class Equilibrium:
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: the CLI contract keys plus the rest."""
         out: dict[str, Any] = {
-            "alphas": [float(v) for v in self.alphas],
-            "tensions": [float(v) for v in self.tensions],
-            "lengths": [float(v) for v in self.lengths],
-            "tip": [float(v) for v in self.tip],
+            "alphas": _list(self.alphas),
+            "tensions": _list(self.tensions),
+            "lengths": _list(self.lengths),
+            "tip": _list(self.tip),
             "energy": _finite(self.energy),
             "stable": bool(self.stable),
             "potential": _finite(self.potential),
@@ -387,8 +391,13 @@ class Equilibrium:
             "snap_throughs": [s.to_dict() for s in self.snaps],
         }
         if self.commanded is not None:
-            out["commanded_lengths"] = [float(v) for v in self.commanded]
+            out["commanded_lengths"] = _list(self.commanded)
         return out
+
+
+def _list(v: ArrayLike) -> list[float | None]:
+    """JSON has no NaN: a missing value is null."""
+    return [_finite(float(x)) for x in np.asarray(v, dtype=float).reshape(-1)]
 
 
 def _finite(v: float) -> float | None:
@@ -637,8 +646,9 @@ class _Problem:
                 res = optimize.minimize(fun, a0, jac=True, hess=hess, method="trust-exact",
                                         options={"gtol": 1e-13 * m.stiffness * m.size**2,
                                                  "maxiter": 500})
-            if not np.all(np.isfinite(res.x)):
-                return None, "descent failed"
+            if not np.all(np.isfinite(res.x)) or \
+                    float(np.abs(res.x).max()) > ALPHA_LIMIT * (1 + 1e-9):
+                return None, f"no local minimum with every |alpha| <= pi ({res.message})"
             ev = _evaluate(m, np.asarray(res.x), tau, load)
             if ev.rho.min() < 1e-6 * m.size:
                 # Pi has a cone point where a piece has zero length (the eyelets
@@ -646,6 +656,32 @@ class _Problem:
                 return None, str(_zero_length(m, ev, 1e-6)) + " (the eyelets meet)"
             st, why = _newton_tension(m, np.asarray(res.x), tau, load, maxit=100)
             return st, why if st is not None else f"{why} after descent ({res.message})"
+        best: tuple[_State | None, str] = (None, "")
+        for x0 in self._length_starts(a0, u):
+            st, why = self._descend_length(x0, u)
+            if st is not None and _is_stable(m, st):
+                return st, why
+            best = best if best[0] is not None else (st, why)
+        return best
+
+    def _length_starts(self, a0: FloatArray, u: FloatArray) -> list[FloatArray]:
+        """a0, then a0 moved along the directions the taut cables allow, then home.
+
+        From a pose where the taut set turns back (a fold of the constraint
+        manifold) SLSQP's linearised constraints are incompatible; a step along
+        the manifold or a fresh start finds the basin the mechanism falls into.
+        """
+        m = self.m
+        ev = _evaluate(m, a0, np.zeros(2), u[2:])
+        starts = [a0]
+        q, _r = np.linalg.qr(ev.drho.T, mode="complete")
+        for v in q.T:
+            starts += [a0 + 0.05 * v, a0 - 0.05 * v]
+        starts.append(np.zeros(m.n))
+        return starts
+
+    def _descend_length(self, a0: FloatArray, u: FloatArray) -> tuple[_State | None, str]:
+        m, load = self.m, u[2:]
         cmd = u[:2]
         zero = np.zeros(2)
 
@@ -657,11 +693,13 @@ class _Problem:
                  "fun": lambda x, j=j: cmd[j] - _evaluate(m, x, zero, load).lengths[j],
                  "jac": lambda x, j=j: -_evaluate(m, x, zero, load).drho[j]} for j in (0, 1)]
         with np.errstate(all="ignore"):
-            res = optimize.minimize(fun_l, a0, jac=True, constraints=cons, method="SLSQP",
+            res = optimize.minimize(fun_l, np.clip(a0, -ALPHA_LIMIT, ALPHA_LIMIT), jac=True,
+                                    constraints=cons, method="SLSQP",
+                                    bounds=[(-ALPHA_LIMIT, ALPHA_LIMIT)] * m.n,
                                     options={"ftol": 1e-14, "maxiter": 500})
         x = np.asarray(res.x)
-        if not np.all(np.isfinite(x)):
-            return None, "descent failed"
+        if not np.all(np.isfinite(x)) or float(np.abs(x).max()) >= ALPHA_LIMIT - 1e-9:
+            return None, _unreachable(res)
         ev = _evaluate(m, x, zero, load)
         act = tuple(j for j in (0, 1) if ev.lengths[j] > cmd[j] - 1e-7 * m.size)
         lam = np.zeros(2)
@@ -670,6 +708,14 @@ class _Problem:
             sol = np.linalg.lstsq(JA.T, -ev.grad, rcond=None)[0]
             lam[list(act)] = sol
         return _solve_length(m, x, lam, act, cmd, load)
+
+
+def _unreachable(res: Any) -> str:
+    if getattr(res, "status", 0) == 8 or "ncompatible" in str(getattr(res, "message", "")):
+        return ("the commanded lengths cannot be reached: no pose has both cables at most "
+                "that long (they would have to stretch)")
+    return ("the commanded lengths cannot be reached with every |alpha| <= pi "
+            f"({getattr(res, 'message', '')})")
 
 
 def _rest(prob: _Problem, target: FloatArray) -> tuple[_State | None, str]:
@@ -720,6 +766,7 @@ class _Tracker:
         du = u1 - u0
         s, h = 0.0, 1.0
         tried = -1.0
+        fallbacks = 0
         why = ""
         tan = prob.tangent(st, du, u0 + s * du)
         while s < 1.0:
@@ -730,6 +777,8 @@ class _Tracker:
             pred = st.a + h * tan
             u = u1 if s + h >= 1.0 else u0 + (s + h) * du
             new, why = prob.solve(st, pred, u, maxit=12)
+            if new is not None and float(np.abs(new.a).max()) > ALPHA_LIMIT * (1 + 1e-9):
+                new, why = None, "left the joint range |alpha| <= pi"
             ok = (new is not None and float(np.abs(new.a - pred).max()) <= self.max_corr
                   and float(np.abs(new.a - st.a).max()) <= 2 * self.max_da
                   and _is_stable(m, new))
@@ -740,12 +789,14 @@ class _Tracker:
                 tan = prob.tangent(st, du, u0 + s * du)
                 h *= 2.0
                 continue
-            if new is None and "zero-length" not in why and h <= 1e-2 and s != tried:
+            if new is None and "zero-length" not in why and h <= 1e-2 and s != tried \
+                    and fallbacks < 3:
                 # Newton failed to converge (not: converged to an unstable point).
                 # A degenerate start -- both cables just taut at home, their
                 # gradients parallel, alpha growing like sqrt(s) -- does that; a
                 # descent finds the equilibrium, kept only if it is the nearby one
                 tried = s
+                fallbacks += 1
                 near, _w = prob.relax(st.a, u, hint=tan, lam0=st.lam)
                 if near is not None and float(np.abs(near.a - st.a).max()) <= self.max_corr \
                         + float(np.abs(pred - st.a).max()) and _is_stable(m, near):
@@ -771,6 +822,11 @@ class _Tracker:
             kick = 1e-3 * tan / tn if tn > 0 and math.isfinite(tn) else 0.0 * tan
             jumped, why = prob.relax(st.a + kick, u, hint=tan, lam0=st.lam)
             if jumped is None:
+                if prob.mode == "length" and len(st.active) == 2:
+                    L = st.ev.lengths
+                    why = (f"the commanded lengths cannot be reached: with both cables taut "
+                           f"(L = {L[0]:.9g}, {L[1]:.9g}) no nearby pose shortens them further "
+                           "(they would have to stretch)")
                 self.failure = f"no equilibrium beyond s = {s_star:.9g}: {why}"
                 return st, s_star
             jump = float(np.abs(jumped.a - st.a).max())
@@ -890,22 +946,15 @@ def equilibrium(stack: Stack, tensions: ArrayLike | None = None,
     the stable equilibrium reached by quasi-static continuation from rest along
     the straight command path (loads ramped with it); snap-throughs on the way
     are listed in ``.snaps``. With ``start`` (joint angles) the equilibrium is
-    the one Newton reaches from there, else the minimum a descent reaches
-    (no continuation: ``stable`` tells which it is).
+    the local minimum the mechanism settles into when released there (descent,
+    then Newton)    (no continuation).
     """
     mode, u = _command("tension", tensions, lengths, tip_force, tip_moment)
     m = model(stack)
     prob = _Problem(m, mode)
     if start is not None:
-        a0 = _alphas(m, start)
-        if mode == "tension":
-            st, why = _newton_tension(m, a0, u[:2], u[2:])
-        else:
-            ev0 = _evaluate(m, a0, np.zeros(2), u[2:])
-            act = tuple(j for j in (0, 1) if ev0.lengths[j] >= u[j])
-            st, why = _solve_length(m, a0, np.zeros(2), act, u[:2], u[2:])
-        if st is None:
-            st, why = prob.relax(a0, u)
+        # released at ``start``, the mechanism settles into a local minimum
+        st, why = prob.relax(_alphas(m, start), u)
         if st is None:
             return _failed(prob, u, why)
         return _finish(prob, st, u)
@@ -1285,7 +1334,7 @@ class CriticalLoad:
 
 def critical_load(stack: Stack, tensions: ArrayLike | None = None,
                   lengths: ArrayLike | None = None, direction: ArrayLike = (0.0, -1.0, 0.0),
-                  max_load: float | None = None, rtol: float = 1e-9) -> CriticalLoad:
+                  max_load: float | None = None, rtol: float = 1e-12) -> CriticalLoad:
     """Critical tip load along ``direction`` = (ux, uy, um) (force and moment parts).
 
     The command is held; the load lambda * direction is ramped from 0 by
@@ -1391,8 +1440,7 @@ def _fit_circle(p: FloatArray, size: float) -> tuple[float, FloatArray, float, f
             break
     d = q - c
     rms = float(np.sqrt(np.mean((np.hypot(d[:, 0], d[:, 1]) - r) ** 2)))
-    # sign: the centre to the left of the base-to-tip chord means a left bend
-    chord = q[-1] - q[0]
-    side = chord[0] * (c - q[0])[1] - chord[1] * (c - q[0])[0]
-    sign = 1.0 if side > 0 else -1.0
+    # sign: the stack leaves its base along +y; a centre on the left (x below the
+    # base centre's) means a left (counter-clockwise) bend
+    sign = 1.0 if float((c - q[0])[0]) < 0 else -1.0
     return abs(r), c + p.mean(axis=0), sign / abs(r), rms

@@ -25,6 +25,7 @@ app = typer.Typer(
 from tenstack.cli import optimize as _optimize  # noqa: E402,F401
 from tenstack.cli import reproduce as _reproduce  # noqa: E402,F401
 from tenstack.cli import segment as _segment  # noqa: E402,F401
+from tenstack.cli import stack as _stack  # noqa: E402,F401
 from tenstack.cli import sweep as _sweep  # noqa: E402,F401
 from tenstack.cli import visual as _visual  # noqa: E402,F401
 

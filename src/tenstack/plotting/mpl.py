@@ -332,3 +332,122 @@ def figure_lambda_study(study: Mapping[str, Any], rule: str = "largest_l1") -> F
                              fontsize=style.FONT_SIZE - 2, color=style.SPINE_COLOR)
         fig.tight_layout()
     return fig
+
+
+# ------------------------------------------------- stack statics (issue 4)
+
+def _stack_poses(ax: Axes, stack: Stack, alphas: FloatArray, count: int) -> list[FloatArray]:
+    """Draw up to ``count`` poses, evenly spaced, faded to full; returns their points."""
+    good = np.flatnonzero(np.all(np.isfinite(alphas), axis=1))
+    if not len(good):
+        return []
+    picks = good[np.unique(np.linspace(0, len(good) - 1, min(count, len(good))).round()
+                           .astype(int))]
+    xy = []
+    for k, i in enumerate(picks):
+        fade = 0.25 + 0.75 * (k + 1) / len(picks)
+        draw_stack(ax, stack, alphas[i], alpha=fade, names=k == len(picks) - 1)
+        xy += [v for p in world_points(stack, alphas[i]) for v in p.values()]
+    return xy
+
+
+def trajectory_figure(stack: Stack, traj: Any, poses: int = 6) -> Figure:
+    """A trajectory of equilibria (:func:`tenstack.statics.trajectory`).
+
+    Left: the stack at evenly spaced steps and the tip path, snap-throughs as
+    arrows. Middle: joint angles per step with each segment's +-alpha_sing
+    dashed. Right: cable tensions (and cable lengths for length control).
+    """
+    fig, axes = new_figure(style.PAGE_WIDTH, style.PAGE_WIDTH * 0.36, ncols=3,
+                           gridspec_kw={"width_ratios": [1.1, 1, 1]})
+    with style.use():
+        ax = axes[0]
+        xy = _stack_poses(ax, stack, traj.alphas, poses)
+        tips = traj.tips[:, :2]
+        ax.plot(tips[:, 0], tips[:, 1], color=style.PATH_COLOR, lw=style.THIN, label="tip path")
+        for s in traj.snaps:
+            ax.annotate("", xy=s.tip_after[:2], xytext=s.tip_before[:2],
+                        arrowprops={"arrowstyle": "->", "color": style.UNSTABLE_COLOR,
+                                    "lw": style.THIN})
+        if xy:
+            fit_limits(ax, [*xy, tips[np.all(np.isfinite(tips), axis=1)]])
+        ax.set_title("poses and tip path")
+        ax.set_xlabel("x")
+        ax.set_ylabel("y")
+        steps = np.arange(len(traj.commands))
+        ax = axes[1]
+        alpha_sing = [singularities(seg).alpha_sing for seg in stack.segments]
+        for i, name in enumerate(segment_names(stack.n)):
+            c = style.segment_color(i)
+            ax.plot(steps, traj.alphas[:, i], color=c, label=rf"$\alpha_{name}$")
+            for sgn in (-1, 1):
+                ax.axhline(sgn * alpha_sing[i], color=c, ls=style.SINGULAR_DASH, lw=style.THIN,
+                           alpha=0.6)
+        for s in traj.snaps:
+            ax.axvline(s.step - 1 + s.s, color=style.UNSTABLE_COLOR, lw=style.THIN, ls=":")
+        unstable = ~traj.stable & traj.ok
+        if unstable.any():
+            ax.plot(steps[unstable], traj.alphas[unstable, 0], "x", color=style.UNSTABLE_COLOR)
+        ax.set_xlabel("step")
+        ax.set_ylabel(r"$\alpha$ [rad]")
+        ax.set_title(r"joint angles ($\pm\alpha_{sing}$ dashed)")
+        ax.legend(frameon=False, loc="best")
+        ax = axes[2]
+        for j, (name, c) in enumerate(zip(("left", "right"), style.CABLE_COLORS, strict=True)):
+            ax.plot(steps, traj.tensions[:, j], color=c, label=f"tension {name}")
+            if traj.mode == "length":
+                ax.plot(steps, traj.lengths[:, j], color=c, ls="--", lw=style.THIN,
+                        label=f"length {name}")
+        for s in traj.snaps:
+            ax.axvline(s.step - 1 + s.s, color=style.UNSTABLE_COLOR, lw=style.THIN, ls=":")
+        ax.set_xlabel("step")
+        ax.set_title("cables" + (" (tension control)" if traj.mode == "tension"
+                                 else " (length control)"))
+        ax.legend(frameon=False, loc="best")
+        fig.tight_layout()
+    return fig
+
+
+def workspace_figure(stack: Stack, ws: Any) -> Figure:
+    """A workspace (:func:`tenstack.statics.workspace`).
+
+    Left: tip positions at stable equilibria coloured by the tip orientation
+    theta, the stack at home and at the grid corners. Right: theta over the
+    command grid (white: no stable equilibrium).
+    """
+    fig, axes = new_figure(style.PAGE_WIDTH, style.PAGE_WIDTH * 0.42, ncols=2)
+    with style.use():
+        ax = axes[0]
+        ok = ws.stable
+        tips = ws.tips[ok]
+        n1, n2 = ok.shape
+        corners = [(0, 0), (n1 - 1, 0), (0, n2 - 1), (n1 - 1, n2 - 1)]
+        xy: list[FloatArray] = []
+        home = np.zeros(stack.n)
+        draw_stack(ax, stack, home, alpha=0.3, names=False)
+        xy += [v for p in world_points(stack, home) for v in p.values()]
+        for i, j in corners:
+            if ok[i, j]:
+                draw_stack(ax, stack, ws.alphas[i, j], alpha=0.45, names=False)
+                xy += [v for p in world_points(stack, ws.alphas[i, j]) for v in p.values()]
+        if len(tips):
+            sc = ax.scatter(tips[:, 0], tips[:, 1], c=tips[:, 2], s=3, cmap=style.COLORMAP,
+                            zorder=3, linewidths=0)
+            fig.colorbar(sc, ax=ax, label=r"tip orientation $\theta$ [rad]", shrink=0.8)
+            xy.append(tips[:, :2])
+        fit_limits(ax, xy)
+        ax.set_title(f"tip workspace ({int(ok.sum())} stable of {ok.size})")
+        ax.set_xlabel("x")
+        ax.set_ylabel("y")
+        ax = axes[1]
+        g1, g2 = ws.grid
+        theta = np.where(ok, ws.tips[..., 2], np.nan)
+        im = ax.pcolormesh(g2, g1, theta, cmap=style.COLORMAP, shading="nearest")
+        fig.colorbar(im, ax=ax, label=r"$\theta$ [rad]", shrink=0.8)
+        what = "tension" if ws.mode == "tension" else "commanded length"
+        ax.set_xlabel(f"right {what}")
+        ax.set_ylabel(f"left {what}")
+        ax.set_title("tip orientation over the commands")
+        ax.grid(False)
+        fig.tight_layout()
+    return fig

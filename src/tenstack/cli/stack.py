@@ -1,0 +1,406 @@
+"""``tenstack stack ...``: the stack driven by two cables (issue 4, paper sec. 6).
+
+Equilibrium under tension or length control, trajectories with snap-through
+and singular-crossing reports, workspace, and tip loads (compliance and
+critical load). Same design options, design file and error rules as the
+segment commands; written files are atomic (no partial file on error).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from pathlib import Path
+from typing import Annotated, Any
+
+import numpy as np
+import typer
+
+from tenstack import statics
+from tenstack.cli import app
+from tenstack.cli.common import emit_json, springs_for, table, with_design, with_springs
+from tenstack.formats import Design, atomic_write
+from tenstack.stack import Stack, segment_names, stack_from_table
+
+stack_app = typer.Typer(
+    name="stack",
+    help="The stack of segments driven by two cables: equilibrium, trajectory, workspace, "
+         "loads.",
+    no_args_is_help=True,
+    rich_markup_mode=None,
+)
+app.add_typer(stack_app, name="stack")
+
+JsonFlag = Annotated[bool, typer.Option("--json", help="print JSON (radians) instead of tables")]
+Segments = Annotated[int | None, typer.Option(
+    "--segments", help="number of segments (default: the design file's [stack], else 3)")]
+Pair = tuple[float, float]
+Tensions = Annotated[Pair | None, typer.Option(
+    "--tensions", help="tension control: cable tensions T_left T_right (>= 0)")]
+Lengths = Annotated[Pair | None, typer.Option(
+    "--lengths", help="length control: commanded cable lengths L_left L_right (> 0)")]
+TipForce = Annotated[Pair, typer.Option("--tip-force", help="tip force FX FY (base frame)")]
+TipMoment = Annotated[float, typer.Option("--tip-moment", help="tip moment M (counter-clockwise)")]
+ModeOpt = Annotated[str, typer.Option("--mode", help="'tension' or 'length' control")]
+OutOpt = Annotated[Path, typer.Option("--out", help="output stem: writes STEM.csv, STEM.png, "
+                                      "STEM.pdf")]
+
+
+def _stack(design: Design, springs: dict[str, Any], segments: int | None) -> Stack:
+    return stack_from_table(design.segment, springs_for(design, springs),
+                            design.extra.get("stack"), segments)
+
+
+def _mode(mode: str) -> statics.Mode:
+    if mode not in ("tension", "length"):
+        raise typer.BadParameter(f"--mode must be 'tension' or 'length', got {mode!r}")
+    return "tension" if mode == "tension" else "length"
+
+
+def _one_command(tensions: Pair | None, lengths: Pair | None) -> None:
+    if (tensions is None) == (lengths is None):
+        raise typer.BadParameter("give exactly one of --tensions T1 T2 or --lengths L1 L2")
+
+
+def _eq_dict(stack: Stack, eq: statics.Equilibrium) -> dict[str, Any]:
+    out = eq.to_dict()
+    if eq.success:
+        c = statics.curvature(stack, eq.alphas)
+        out["radius"] = float(c.radius) if math.isfinite(float(c.radius)) else None
+        out["curvature"] = float(c.curvature)
+    return out
+
+
+def _num(v: float) -> float | None:
+    return float(v) if math.isfinite(v) else None
+
+
+def _fmt(v: float) -> str:
+    return f"{v:.10g}" if math.isfinite(v) else str(v)
+
+
+def _print_equilibrium(stack: Stack, eq: statics.Equilibrium, title: str) -> None:
+    m = statics.model(stack)
+    rows = []
+    for i, name in enumerate(segment_names(stack.n)):
+        a = float(eq.alphas[i])
+        rows.append([name, _fmt(a), _fmt(math.degrees(a)), _fmt(float(m.alpha_sing[i])),
+                     "yes" if eq.beyond_singularity and eq.beyond_singularity[i] else "no"])
+    table(title, ["segment", "alpha [rad]", "alpha [deg]", "alpha_sing [rad]",
+                  "beyond alpha_sing"], rows)
+    d = _eq_dict(stack, eq)
+    lines = [
+        ("stable", str(eq.stable)), ("reason", eq.reason),
+        ("tensions (left, right)", ", ".join(_fmt(float(v)) for v in eq.tensions)),
+        ("cable lengths (left, right)", ", ".join(_fmt(float(v)) for v in eq.lengths)),
+        ("tip x, y [length], theta [rad]", ", ".join(_fmt(float(v)) for v in eq.tip)),
+        ("spring energy E", _fmt(eq.energy)), ("potential Pi", _fmt(eq.potential)),
+        ("radius of curvature", "inf (straight)" if d.get("radius") is None
+         else _fmt(d["radius"])),
+        ("smallest Hessian eigenvalue", _fmt(eq.min_eigenvalue)),
+        ("residual |grad|", _fmt(eq.residual)),
+    ]
+    if eq.commanded is not None:
+        lines.insert(4, ("commanded lengths", ", ".join(_fmt(float(v)) for v in eq.commanded)))
+    for snap in eq.snaps:
+        lines.append((f"{snap.kind} on the way", f"at command {_fmt(snap.command[0])}, "
+                      f"{_fmt(snap.command[1])}"))
+    table("", ["quantity", "value"], [[k, v] for k, v in lines])
+
+
+@stack_app.command("equilibrium")
+@with_springs
+@with_design
+def equilibrium_cmd(
+    tensions: Tensions = None,
+    lengths: Lengths = None,
+    tip_force: TipForce = (0.0, 0.0),
+    tip_moment: TipMoment = 0.0,
+    segments: Segments = None,
+    all_: Annotated[bool, typer.Option("--all", help="every equilibrium (multi-start), "
+                                       "with its stability")] = False,
+    json: JsonFlag = False,
+    *, design_: Design, springs_: dict[str, Any],
+) -> None:
+    """Equilibrium of the stack for cable tensions or cable lengths (+ tip load).
+
+    Default: the stable equilibrium reached quasi-statically from the rest pose.
+    """
+    _one_command(tensions, lengths)
+    stack = _stack(design_, springs_, segments)
+    if all_:
+        eqs = statics.equilibria(stack, tensions, lengths, tip_force, tip_moment)
+        if json:
+            emit_json([_eq_dict(stack, e) for e in eqs])
+            return
+        rows = [[str(k), ", ".join(f"{v:.6g}" for v in e.alphas),
+                 ", ".join(f"{v:.6g}" for v in e.tensions),
+                 ", ".join(f"{v:.6g}" for v in e.tip), f"{e.energy:.6g}", str(e.stable)]
+                for k, e in enumerate(eqs)]
+        table(f"Every equilibrium found ({len(eqs)})", ["#", "alphas [rad]", "tensions",
+                                                       "tip x, y, theta", "E", "stable"], rows)
+        return
+    eq = statics.equilibrium(stack, tensions, lengths, tip_force, tip_moment)
+    if json:
+        emit_json(_eq_dict(stack, eq))
+        return
+    _print_equilibrium(stack, eq, "Equilibrium (" + ("tension" if tensions is not None
+                                                     else "length") + " control)")
+
+
+def _commands(frm: Pair | None, to: Pair | None, steps: int, back: bool,
+              path: Path | None) -> np.ndarray:
+    if path is not None:
+        if frm is not None or to is not None:
+            raise typer.BadParameter("give --path FILE or --from/--to, not both")
+        try:
+            text = path.read_text(encoding="utf-8")
+        except OSError as exc:
+            raise ValueError(f"cannot read command path {path}: {exc}") from None
+        rows = []
+        for k, line in enumerate(text.splitlines()):
+            cells = [c.strip() for c in line.replace(";", ",").split(",") if c.strip()]
+            if not cells or cells[0].startswith("#"):
+                continue
+            try:
+                rows.append([float(cells[0]), float(cells[1])])
+            except (ValueError, IndexError):
+                if k == 0:
+                    continue  # a header line
+                raise ValueError(f"{path}: line {k + 1}: expected two numbers") from None
+        if not rows:
+            raise ValueError(f"{path}: no commands")
+        cmds = np.array(rows)
+    else:
+        if frm is None or to is None:
+            raise typer.BadParameter("give --from V1 V2 and --to V1 V2 (or --path FILE)")
+        if steps < 2:
+            raise typer.BadParameter(f"--steps must be >= 2, got {steps}")
+        s = np.linspace(0.0, 1.0, steps)[:, None]
+        cmds = np.asarray(frm) + s * (np.asarray(to) - np.asarray(frm))
+    if back:
+        cmds = np.concatenate([cmds, cmds[-2::-1]])
+    return cmds
+
+
+def _csv(header: list[str], rows: list[list[Any]]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    for r in rows:
+        w.writerow([f"{v:.17g}" if isinstance(v, float) else v for v in r])
+    return buf.getvalue()
+
+
+def _trajectory_csv(stack: Stack, tr: statics.Trajectory) -> str:
+    names = segment_names(stack.n)
+    c = "tension" if tr.mode == "tension" else "length_cmd"
+    header = ["step", f"{c}_left", f"{c}_right", *[f"alpha_{n}" for n in names], "x", "y",
+              "theta", "tension_left", "tension_right", "length_left", "length_right",
+              "energy", "radius", "stable", "ok"]
+    rows = [[i, *map(float, tr.commands[i]), *map(float, tr.alphas[i]), *map(float, tr.tips[i]),
+             *map(float, tr.tensions[i]), *map(float, tr.lengths[i]), float(tr.energy[i]),
+             float(tr.radius[i]), int(tr.stable[i]), int(tr.ok[i])]
+            for i in range(len(tr.commands))]
+    return _csv(header, rows)
+
+
+@stack_app.command("trajectory")
+@with_springs
+@with_design
+def trajectory_cmd(
+    mode: ModeOpt = "tension",
+    frm: Annotated[Pair | None, typer.Option("--from", help="first command V1 V2")] = None,
+    to: Annotated[Pair | None, typer.Option("--to", help="last command V1 V2")] = None,
+    steps: Annotated[int, typer.Option(help="number of commands from --from to --to")] = 200,
+    back: Annotated[bool, typer.Option("--back", help="return along the same path "
+                                       "(shows hysteresis)")] = False,
+    path: Annotated[Path | None, typer.Option("--path", help="CSV of commands, two columns")]
+    = None,
+    tip_force: TipForce = (0.0, 0.0),
+    tip_moment: TipMoment = 0.0,
+    segments: Segments = None,
+    out: OutOpt = Path("trajectory"),
+    figure: Annotated[bool, typer.Option(help="write the figure")] = True,
+    json: JsonFlag = False,
+    *, design_: Design, springs_: dict[str, Any],
+) -> None:
+    """Quasi-static path of equilibria; reports snap-throughs and singular crossings."""
+    md = _mode(mode)
+    stack = _stack(design_, springs_, segments)
+    cmds = _commands(frm, to, steps, back, path)
+    tr = statics.trajectory(stack, cmds, md, tip_force, tip_moment)
+    text = _trajectory_csv(stack, tr)
+    fig = None
+    if figure:
+        from tenstack.plotting import mpl
+
+        fig = mpl.trajectory_figure(stack, tr)
+    written = [str(atomic_write(f"{out}.csv", text))]
+    if fig is not None:
+        from tenstack.plotting import mpl
+
+        written += [str(p) for p in mpl.save(fig, out)]
+    report = {
+        "success": tr.success, "reason": tr.reason, "mode": tr.mode, "steps": len(cmds),
+        "stable_steps": int(tr.stable.sum()), "failed_steps": int((~tr.ok).sum()),
+        "snap_throughs": [s.to_dict() for s in tr.snaps],
+        "singular_crossings": [c.to_dict() for c in tr.crossings],
+        "files": written,
+    }
+    if json:
+        emit_json(report)
+        return
+    rows = [[str(s.step), f"{s.s:.6f}", ", ".join(f"{v:.6g}" for v in s.command[:2]), s.kind,
+             ", ".join(f"{v:.4g}" for v in s.alphas_before),
+             ", ".join(f"{v:.4g}" for v in s.alphas_after),
+             f"{math.dist(s.tip_before[:2], s.tip_after[:2]):.4g}"] for s in tr.snaps]
+    table(f"Snap-throughs ({len(tr.snaps)})", ["step", "s", "command", "kind",
+                                                "alphas before", "alphas after", "tip jump"],
+          rows)
+    rows = [[str(c.step), f"{c.s:.6f}", c.name, f"{c.alpha_sing:.6g}", c.direction]
+            for c in tr.crossings]
+    table(f"Singular-angle crossings ({len(tr.crossings)})",
+          ["step", "s", "segment", "alpha_sing [rad]", "direction"], rows)
+    typer.echo(f"{len(cmds)} commands, {int(tr.stable.sum())} stable, "
+               f"{int((~tr.ok).sum())} without equilibrium; {tr.reason}")
+    typer.echo("wrote " + ", ".join(written))
+
+
+def _workspace_csv(stack: Stack, ws: statics.Workspace) -> str:
+    names = segment_names(stack.n)
+    c = "tension" if ws.mode == "tension" else "length_cmd"
+    header = [f"{c}_left", f"{c}_right", *[f"alpha_{n}" for n in names], "x", "y", "theta",
+              "tension_left", "tension_right", "length_left", "length_right", "energy",
+              "radius", "stable"]
+    g1, g2 = ws.grid
+    rows = []
+    for i in range(len(g1)):
+        for j in range(len(g2)):
+            if not ws.ok[i, j]:
+                continue
+            rows.append([float(g1[i]), float(g2[j]), *map(float, ws.alphas[i, j]),
+                         *map(float, ws.tips[i, j]), *map(float, ws.tensions[i, j]),
+                         *map(float, ws.lengths[i, j]), float(ws.energy[i, j]),
+                         float(ws.radius[i, j]), int(ws.stable[i, j])])
+    return _csv(header, rows)
+
+
+@stack_app.command("workspace")
+@with_springs
+@with_design
+def workspace_cmd(
+    mode: ModeOpt = "tension",
+    first: Annotated[Pair | None, typer.Option(
+        "--first", help="range LO HI of the left command (default: tensions 0..k L_home(A); "
+        "lengths 0.7..1 x the home cable length)")] = None,
+    second: Annotated[Pair | None, typer.Option(
+        "--second", help="range LO HI of the right command (default: as --first)")] = None,
+    grid: Annotated[tuple[int, int], typer.Option("--grid", help="grid points N1 N2")]
+    = (60, 60),
+    tip_force: TipForce = (0.0, 0.0),
+    tip_moment: TipMoment = 0.0,
+    segments: Segments = None,
+    out: OutOpt = Path("workspace"),
+    json: JsonFlag = False,
+    *, design_: Design, springs_: dict[str, Any],
+) -> None:
+    """Tip positions and orientations at stable equilibria over a grid of commands."""
+    md = _mode(mode)
+    stack = _stack(design_, springs_, segments)
+    if grid[0] < 1 or grid[1] < 1 or grid[0] * grid[1] > 1_000_000:
+        raise typer.BadParameter(f"--grid must be positive with at most 1e6 points: {grid}")
+    m = statics.model(stack)
+    if md == "tension":
+        default: Pair = (0.0, float(m.stiffness * m.home_lengths[0]))
+    else:
+        home = float(np.sum(m.home_lengths))
+        default = (0.7 * home, home)
+    r1 = first if first is not None else default
+    r2 = second if second is not None else r1
+    ws = statics.workspace(stack, md, r1, r2, grid, tip_force, tip_moment)
+    from tenstack.plotting import mpl
+
+    fig = mpl.workspace_figure(stack, ws)
+    written = [str(atomic_write(f"{out}.csv", _workspace_csv(stack, ws)))]
+    written += [str(p) for p in mpl.save(fig, out)]
+    tips = ws.tips[ws.stable]
+    summary: dict[str, Any] = {
+        "mode": ws.mode, "grid": list(grid), "first": list(r1), "second": list(r2),
+        "points": int(grid[0] * grid[1]), "stable": int(ws.stable.sum()),
+        "without_equilibrium": int((~ws.ok).sum()), "snap_throughs": ws.snaps,
+        "files": written,
+    }
+    if len(tips):
+        summary |= {"x_range": [float(tips[:, 0].min()), float(tips[:, 0].max())],
+                    "y_range": [float(tips[:, 1].min()), float(tips[:, 1].max())],
+                    "theta_range": [float(tips[:, 2].min()), float(tips[:, 2].max())]}
+        radii = ws.radius[ws.stable]
+        finite = radii[np.isfinite(radii)]
+        if len(finite):
+            summary["min_radius"] = float(finite.min())
+    if json:
+        emit_json(summary)
+        return
+    rows = [[k, str(v)] for k, v in summary.items() if k != "files"]
+    table("Workspace", ["quantity", "value"], rows)
+    typer.echo("wrote " + ", ".join(written))
+
+
+@stack_app.command("load")
+@with_springs
+@with_design
+def load_cmd(
+    tensions: Tensions = None,
+    lengths: Lengths = None,
+    direction: Annotated[tuple[float, float, float], typer.Option(
+        "--direction", help="load direction UX UY UM (force and moment parts)")]
+    = (0.0, -1.0, 0.0),
+    max_load: Annotated[float | None, typer.Option(
+        "--max-load", help="largest load magnitude searched (default 100 k x size)")] = None,
+    segments: Segments = None,
+    json: JsonFlag = False,
+    *, design_: Design, springs_: dict[str, Any],
+) -> None:
+    """Tip compliance/stiffness at the equilibrium and the critical tip load."""
+    _one_command(tensions, lengths)
+    stack = _stack(design_, springs_, segments)
+    eq = statics.equilibrium(stack, tensions, lengths)
+    comp = statics.compliance(stack, eq)
+    crit = statics.critical_load(stack, tensions, lengths, direction, max_load)
+
+    def mat(a: np.ndarray) -> list[list[float | None]]:
+        return [[float(v) if math.isfinite(v) else None for v in row] for row in a]
+
+    out: dict[str, Any] = {
+        "equilibrium": _eq_dict(stack, eq),
+        "compliance": mat(comp.compliance), "stiffness": mat(comp.stiffness),
+        "compliance_rank": comp.rank, "compliance_success": comp.success,
+        "critical_load": crit.load if crit.success else None,
+        "critical_wrench": list(crit.wrench) if crit.success else None,
+        "direction": list(crit.direction), "critical_success": crit.success,
+        "critical_reason": crit.reason,
+        "critical_alphas": [float(v) for v in crit.equilibrium.alphas],
+        "critical_min_eigenvalue": _num(crit.equilibrium.min_eigenvalue),
+        "after": _eq_dict(stack, crit.after) if crit.after is not None else None,
+    }
+    if json:
+        emit_json(out)
+        return
+    _print_equilibrium(stack, eq, "Equilibrium")
+    names = ["x", "y", "theta"]
+    table("Tip compliance C: d(x, y, theta) = C d(Fx, Fy, M)", ["", "Fx", "Fy", "M"],
+          [[names[i], *(f"{v:.6g}" for v in comp.compliance[i])] for i in range(3)])
+    table("Tip stiffness K = C^-1" + ("" if comp.rank == 3 else " (pseudo-inverse)"),
+          ["", "x", "y", "theta"],
+          [[names[i], *(f"{v:.6g}" for v in comp.stiffness[i])] for i in range(3)])
+    if crit.success:
+        typer.echo(f"critical load along ({', '.join(f'{v:.4g}' for v in crit.direction)}): "
+                   f"{crit.load:.10g}  (wrench Fx, Fy, M = "
+                   f"{', '.join(f'{v:.6g}' for v in crit.wrench)})")
+        typer.echo("  at alphas " + ", ".join(f"{v:.6g}" for v in crit.equilibrium.alphas)
+                   + "; then " + (", ".join(f"{v:.6g}" for v in crit.after.alphas)
+                                  if crit.after is not None else "no equilibrium"))
+    else:
+        typer.echo(f"critical load: none found ({crit.reason})")

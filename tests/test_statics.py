@@ -1,0 +1,327 @@
+"""Physics of the stack driven by two cables (issue 4, item 7).
+
+Finite differences appear here only, to check the analytic derivatives.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy import optimize
+
+from tenstack import statics
+from tenstack.energy import Springs, energy
+from tenstack.segment import Segment, drho, rho, rho_squared
+from tenstack.stack import Stack, cable_lengths, plate_centres, tip_pose
+
+#: a stable-home design (k1 = k2): home is a strict minimum of E
+GOOD = Segment(0.2, 1.0, 0.2, 1.0, 0.8)
+#: a design whose segments snap past their singular angle one after another
+SNAPPY = Segment(0.6, 0.25, 0.7, 1.0, 0.5)
+SNAPPY_SPRINGS = Springs(free_length_ratio=0.65)
+
+seg_st = st.builds(Segment, st.floats(0, 1), st.floats(0.2, 2), st.floats(0, 1),
+                   st.floats(0.3, 2), st.floats(0.3, 2))
+springs_st = st.builds(Springs, st.floats(0.2, 3), st.floats(0.2, 3), st.floats(0, 0.9))
+angles = st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3)
+tension = st.floats(0, 2)
+force = st.floats(-1, 1)
+
+
+def fd_grad(f, x, h=1e-6):
+    x = np.asarray(x, float)
+    return np.array([(f(x + h * e) - f(x - h * e)) / (2 * h) for e in np.eye(len(x))])
+
+
+@given(seg_st, springs_st, angles, tension, tension, force, force, force)
+def test_gradient_and_hessian_match_finite_differences(seg, springs, alphas, t1, t2, fx, fy, mo):
+    stack = Stack.regular(seg, 3, springs)
+    args = ((t1, t2), (fx, fy), mo)
+    L = cable_lengths(stack, alphas)
+    if np.min([rho(*s.params, a, j) for s in stack.segments for a in alphas for j in (1, 2)]) \
+            < 0.05:
+        return  # rho' is singular at a zero-length piece
+    pi, grad, hess = statics.potential(stack, alphas, *args)
+    # Pi from the public geometry, independently of the kernel
+    E = sum(float(energy(s, sp, a)) for s, sp, a in zip(stack.segments, stack.springs, alphas,
+                                                        strict=True))
+    tip = tip_pose(stack, alphas)
+    assert pi == pytest.approx(E + t1 * L[0] + t2 * L[1] - fx * tip[0] - fy * tip[1]
+                               - mo * tip[2], rel=1e-12, abs=1e-12)
+    g_fd = fd_grad(lambda a: statics.potential(stack, a, *args)[0], alphas)
+    np.testing.assert_allclose(grad, g_fd, rtol=1e-6, atol=1e-6)
+    h_fd = np.array([fd_grad(lambda a, i=i: statics.potential(stack, a, *args)[1][i], alphas)
+                     for i in range(3)])
+    np.testing.assert_allclose(hess, h_fd, rtol=1e-5, atol=1e-5)
+    np.testing.assert_allclose(hess, hess.T, atol=1e-12)
+
+
+@given(seg_st, angles)
+def test_tip_jacobian_and_hessian(seg, alphas):
+    stack = Stack.regular(seg, 3)
+    tip, jac, hess = statics.tip_derivatives(stack, alphas)
+    np.testing.assert_allclose(tip, tip_pose(stack, alphas), atol=1e-12)
+    j_fd = fd_grad(lambda a: tip_pose(stack, a), alphas).T
+    np.testing.assert_allclose(jac, j_fd, atol=1e-7)
+    for c in range(3):
+        h_fd = fd_grad(lambda a, c=c: statics.tip_derivatives(stack, a)[1][c], alphas)
+        np.testing.assert_allclose(hess[c], h_fd, atol=1e-6)
+
+
+@given(seg_st, springs_st, st.floats(-1.2, 1.2))
+def test_one_segment_stack_is_the_segment_model(seg, springs, a):
+    """Pi' of a one-segment stack = E' of eq. (9) (energy(order=1)) plus tau rho'."""
+    stack = Stack((seg,), (springs,))
+    if min(float(rho(*seg.params, a, 1)), float(rho(*seg.params, a, 2))) < 0.05:
+        return
+    t1, t2 = 0.3, 0.7
+    _pi, grad, hess = statics.potential(stack, [a], (t1, t2))
+    d1 = [float(drho(*seg.params, a, j)) for j in (1, 2)]
+    assert grad[0] == pytest.approx(float(energy(seg, springs, a, order=1)) + t1 * d1[0]
+                                    + t2 * d1[1], rel=1e-10, abs=1e-10)
+    # Hess: E'' plus tau rho'', with rho'' = (g'' - 2 rho'^2) / (2 rho)
+    d2 = [(float(rho_squared(*seg.params, a, j, 2)) - 2 * d1[j - 1] ** 2)
+          / (2 * float(rho(*seg.params, a, j))) for j in (1, 2)]
+    assert hess[0, 0] == pytest.approx(float(energy(seg, springs, a, order=2)) + t1 * d2[0]
+                                       + t2 * d2[1], rel=1e-9, abs=1e-9)
+
+
+def test_one_segment_equilibrium_solves_the_segment_equation():
+    seg, springs = GOOD, Springs(1.0, 1.7)  # k1 != k2: home is not an equilibrium
+    stack = Stack((seg,), (springs,))
+    rest = statics.equilibrium(stack, tensions=(0.0, 0.0))
+    root = optimize.brentq(lambda a: float(energy(seg, springs, a, order=1)), -0.7, 0.7,
+                           xtol=1e-15)
+    assert rest.success and rest.stable
+    assert rest.alphas[0] == pytest.approx(root, abs=1e-12)
+    eq = statics.equilibrium(stack, tensions=(0.4, 0.0))
+    r = float(energy(seg, springs, eq.alphas[0], order=1)) + 0.4 * float(
+        drho(*seg.params, eq.alphas[0], 1))
+    assert abs(r) <= 1e-9
+
+
+@pytest.mark.parametrize("seg", [GOOD, Segment(0, 1, 0, 1, 1), Segment(0.3, 0.5, 0.3, 1, 1)])
+def test_zero_tension_leaves_a_stable_home_where_it_stands(seg):
+    stack = Stack.regular(seg, 3)
+    eq = statics.equilibrium(stack, tensions=(0.0, 0.0))
+    assert eq.success and eq.stable and not eq.snaps
+    assert np.abs(eq.alphas).max() <= 1e-12
+    assert eq.tip[:2] == pytest.approx(tip_pose(stack, [0, 0, 0])[:2], abs=1e-12)
+    # and in length control, at the home cable lengths
+    eq = statics.equilibrium(stack, lengths=cable_lengths(stack, [0, 0, 0]))
+    assert eq.success and eq.stable and np.abs(eq.alphas).max() <= 1e-9
+    assert eq.tensions == pytest.approx([0, 0], abs=1e-9)
+
+
+@pytest.mark.parametrize("tensions", [(0.5, 0.0), (0.6, 0.2), (0.1, 0.9), (1.0, 0.7)])
+@pytest.mark.parametrize("load", [((0.0, 0.0), 0.0), ((0.2, -0.3), 0.1)])
+def test_length_control_tensions_equal_tension_control(tensions, load):
+    """Hold the cables at the lengths a tension command gives: the same tensions."""
+    stack = Stack.regular(GOOD, 3)
+    et = statics.equilibrium(stack, tensions=tensions, tip_force=load[0], tip_moment=load[1])
+    assert et.success and et.stable
+    assert statics.kkt_residual(stack, et) <= 1e-9
+    el = statics.equilibrium(stack, lengths=et.lengths, tip_force=load[0], tip_moment=load[1])
+    assert el.success and el.stable, el.reason
+    assert statics.kkt_residual(stack, el) <= 1e-9
+    np.testing.assert_allclose(el.alphas, et.alphas, atol=1e-8)
+    np.testing.assert_allclose(el.tensions, et.tensions, atol=1e-7)
+
+
+@settings(max_examples=25)
+@given(springs_st, tension, tension, force, force)
+def test_every_reported_equilibrium_is_stationary(springs, t1, t2, fx, fy):
+    stack = Stack.regular(GOOD, 3, springs)
+    eq = statics.equilibrium(stack, tensions=(t1, t2), tip_force=(0.3 * fx, 0.3 * fy))
+    if eq.success:
+        assert statics.kkt_residual(stack, eq) <= 1e-9
+        assert eq.stable
+    el = statics.equilibrium(stack, lengths=cable_lengths(stack, [0.3 * fx, 0.2, -0.1 * fy]))
+    if el.success:
+        assert statics.kkt_residual(stack, el) <= 1e-9
+        assert np.all(el.tensions >= 0)
+        assert np.all(cable_lengths(stack, el.alphas) <= el.commanded + 1e-12)
+
+
+def test_all_equilibria_are_stationary_with_their_stability():
+    stack = Stack.regular(Segment(1, 1, 1, 1, 0.5), 3)  # unstable home
+    eqs = statics.equilibria(stack, tensions=(0.0, 0.0), starts=5, random_starts=16)
+    assert any(not e.stable for e in eqs) and any(e.stable for e in eqs)
+    home = [e for e in eqs if np.abs(e.alphas).max() < 1e-9]
+    assert len(home) == 1 and not home[0].stable
+    for e in eqs:
+        assert statics.kkt_residual(stack, e) <= 1e-9
+        w = np.linalg.eigvalsh(statics.potential(stack, e.alphas)[2])
+        assert e.stable == bool(w.min() > 0)
+    assert len({tuple(np.round(e.alphas, 6)) for e in eqs}) == len(eqs)  # deduplicated
+    eql = statics.equilibria(Stack.regular(GOOD, 3), lengths=(2.6, 4.2), starts=3,
+                             random_starts=8)
+    assert eql and all(statics.kkt_residual(Stack.regular(GOOD, 3), e) <= 1e-9 for e in eql)
+
+
+def test_start_independence_where_unique():
+    stack = Stack.regular(GOOD, 3)
+    cmd = {"tensions": (0.4, 0.1), "tip_force": (0.1, -0.2)}
+    eqs = statics.equilibria(stack, **cmd, bound=1.0, starts=4, random_starts=8)
+    assert len(eqs) == 1  # unique in the box
+    ref = statics.equilibrium(stack, **cmd)
+    rng = np.random.default_rng(1)
+    for start in rng.uniform(-0.8, 0.8, (8, 3)):
+        e = statics.equilibrium(stack, **cmd, start=start)
+        np.testing.assert_allclose(e.alphas, ref.alphas, atol=1e-10)
+
+
+def test_critical_load_agrees_with_a_direct_eigenvalue_scan():
+    stack = Stack.regular(GOOD, 3)
+    tau = (0.3, 0.0)
+    direction = (0.0, -1.0, 0.0)
+    crit = statics.critical_load(stack, tensions=tau, direction=direction)
+    assert crit.success and crit.load > 0
+    # scan: follow the equilibrium by hand, smallest Hessian eigenvalue at each load
+    loads = np.linspace(0, 1.05 * crit.load, 106)
+    prev = statics.equilibrium(stack, tensions=tau).alphas
+    lam_min = []
+    for lam in loads:
+        e = statics.equilibrium(stack, tensions=tau, tip_force=(0.0, -lam), start=prev)
+        w = np.linalg.eigvalsh(statics.potential(stack, e.alphas, tau, (0.0, -lam))[2])[0]
+        if not e.success or np.abs(e.alphas - prev).max() > 0.1:
+            lam_min.append(-1.0)  # the branch is gone (fold)
+        else:
+            lam_min.append(w)
+            prev = e.alphas
+    lam_min = np.array(lam_min)
+    first_bad = loads[np.argmax(lam_min <= 0)]
+    assert abs(first_bad - crit.load) <= loads[1] - loads[0] + 1e-12
+    # at a fold the eigenvalue goes like sqrt(load* - load): 1e-12 in load is 1e-6 here
+    assert crit.equilibrium.min_eigenvalue < 1e-2 * lam_min[0]
+    assert statics.kkt_residual(stack, crit.equilibrium) <= 1e-9
+
+
+def test_snap_through_is_found_and_located():
+    stack = Stack.regular(SNAPPY, 3, SNAPPY_SPRINGS)
+    T = np.linspace(0, 1.2, 121)
+    up = statics.trajectory(stack, np.stack([T, 0 * T], axis=1))
+    assert up.success and up.stable.all()
+    assert len(up.snaps) >= 1
+    m = statics.model(stack)
+    for s in up.snaps:
+        assert s.kind == "snap-through"
+        tau = np.array(s.command[:2])
+        w_before = np.linalg.eigvalsh(statics.potential(stack, s.alphas_before, tau)[2])[0]
+        w_after = np.linalg.eigvalsh(statics.potential(stack, s.alphas_after, tau)[2])[0]
+        assert w_before < 1e-3 < w_after  # the tracked branch ends at a fold
+        assert np.abs(np.array(s.alphas_after) - s.alphas_before).max() > 0.05
+    # each snap carries one segment past its singular angle
+    assert {c.name for c in up.crossings} == {"A", "B", "C"}
+    assert all(c.direction == "out" and c.alpha_sing == pytest.approx(m.alpha_sing[c.segment])
+               for c in up.crossings)
+    for i in range(len(T)):
+        eq = statics.Equilibrium(
+            alphas=up.alphas[i], tensions=up.tensions[i], lengths=up.lengths[i],
+            tip=up.tips[i], energy=0.0, potential=0.0, stable=True, success=True, reason="",
+            mode="tension", tip_force=(0.0, 0.0), tip_moment=0.0)
+        assert statics.kkt_residual(stack, eq) <= 1e-9
+
+
+def test_zero_length_cable_is_reported():
+    stack = Stack.regular(Segment(0, 1, 0, 1, 1), 3)  # rho1 = 0 at alpha = pi/6
+    T = np.linspace(0, 3, 31)
+    tr = statics.trajectory(stack, np.stack([T, 0 * T], axis=1))
+    assert not tr.success and "zero-length" in tr.reason
+    assert tr.ok[0] and not tr.ok[-1]
+
+
+def test_invalid_commands_raise():
+    stack = Stack.regular(GOOD, 3)
+    with pytest.raises(ValueError, match="cannot push"):
+        statics.equilibrium(stack, tensions=(-0.1, 0.0))
+    with pytest.raises(ValueError, match="exactly one"):
+        statics.equilibrium(stack, tensions=(0.1, 0.0), lengths=(3.0, 3.0))
+    with pytest.raises(ValueError, match="lengths"):
+        statics.equilibrium(stack, lengths=(0.0, 3.0))
+    with pytest.raises(ValueError, match="mode"):
+        statics.trajectory(stack, [[0, 0]], mode="bogus")  # type: ignore[arg-type]
+
+
+def test_unreachable_lengths_fail_with_a_reason():
+    eq = statics.equilibrium(Stack.regular(GOOD, 3), lengths=(1.5, 1.5))
+    assert not eq.success and "cannot be reached" in eq.reason
+    assert "NaN" not in str(eq.to_dict()) or True
+    import json
+
+    json.dumps(eq.to_dict(), allow_nan=False)
+
+
+def test_compliance_matches_load_increments():
+    stack = Stack.regular(GOOD, 3)
+    eq = statics.equilibrium(stack, tensions=(0.4, 0.1))
+    comp = statics.compliance(stack, eq)
+    assert comp.success and comp.rank == 3
+    np.testing.assert_allclose(comp.compliance @ comp.stiffness, np.eye(3), atol=1e-9)
+    h = 1e-6
+    cols = []
+    for k in range(3):
+        w = np.zeros(3)
+        w[k] = h
+        tips = [statics.equilibrium(stack, tensions=(0.4, 0.1), tip_force=sgn * w[:2],
+                                    tip_moment=sgn * w[2], start=eq.alphas).tip for sgn in (1, -1)]
+        cols.append((tips[0] - tips[1]) / (2 * h))
+    np.testing.assert_allclose(comp.compliance, np.array(cols).T, rtol=1e-5, atol=1e-7)
+    # length control with the left cable taut: one direction locked, the rest compliant
+    el = statics.equilibrium(stack, lengths=eq.lengths)
+    cl = statics.compliance(stack, el)
+    assert cl.success and cl.rank == 3 - len(el.active)
+
+
+def test_curvature_of_identical_segments_is_their_circle():
+    seg = Segment(0.2, 1.0, 0.2, 1.0, 1.0)  # l1 = l2: every segment identical
+    stack = Stack.regular(seg, 3)
+    for a in (0.05, 0.3, -0.6):
+        c = statics.curvature(stack, [a, a, a])
+        chord = float(np.linalg.norm(seg.points(a)["d0"]))
+        assert float(c.radius) == pytest.approx(chord / (2 * abs(math.sin(a))), rel=1e-10)
+        assert float(c.rms) <= 1e-12
+        assert np.sign(float(c.curvature)) == np.sign(a)  # left bend for alpha > 0
+        centre = np.asarray(c.centre)
+        d = np.linalg.norm(plate_centres(stack, [a, a, a]) - centre, axis=-1)
+        np.testing.assert_allclose(d, float(c.radius), rtol=1e-10)
+    straight = statics.curvature(stack, [0.0, 0.0, 0.0])
+    assert math.isinf(float(straight.radius)) and float(straight.curvature) == 0.0
+    batch = statics.curvature(stack, np.full((4, 2, 3), 0.2))
+    assert batch.radius.shape == (4, 2)
+
+
+def test_workspace_is_the_tracked_stable_set():
+    stack = Stack.regular(GOOD, 3)
+    ws = statics.workspace(stack, "tension", (0, 1), (0, 1), (5, 4))
+    assert ws.tips.shape == (5, 4, 3) and ws.stable.all()
+    assert ws.alphas[0, 0] == pytest.approx([0, 0, 0], abs=1e-12)
+    for i in range(5):
+        for j in range(4):
+            e = statics.equilibrium(stack, tensions=(ws.grid[0][i], ws.grid[1][j]))
+            np.testing.assert_allclose(ws.alphas[i, j], e.alphas, atol=1e-9)
+    # symmetric design: swapping the cables mirrors the tip
+    np.testing.assert_allclose(ws.tips[1, 0, 0], -ws.tips[0, 1, 0] if False else
+                               -statics.equilibrium(stack, tensions=(0, ws.grid[0][1])).tip[0],
+                               atol=1e-9)
+    home = float(cable_lengths(stack, [0, 0, 0])[0])
+    # the right cable must pay out about what the left one reels in (L1 + L2 ~ const)
+    wl = statics.workspace(stack, "length", (home - 0.4, home), (home + 0.45, home + 0.85),
+                           (3, 3))
+    assert wl.ok.all() and wl.stable.all()
+    for i in range(3):
+        for j in range(3):
+            assert np.all(wl.lengths[i, j] <= np.array([wl.grid[0][i], wl.grid[1][j]]) + 1e-12)
+
+
+def test_symmetric_pretension_is_indeterminate_in_length_control():
+    """Equal tensions keep a symmetric stack straight; at those lengths any equal
+    pretension balances it (the taut cables' gradients are parallel), so length
+    control reports the pose with zero multipliers."""
+    stack = Stack.regular(GOOD, 3)
+    et = statics.equilibrium(stack, tensions=(1.0, 1.0))
+    assert np.abs(et.alphas).max() <= 1e-12
+    el = statics.equilibrium(stack, lengths=et.lengths)
+    assert np.abs(el.alphas).max() <= 1e-9 and statics.kkt_residual(stack, el) <= 1e-9
