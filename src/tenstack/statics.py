@@ -72,6 +72,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
+import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import optimize
@@ -178,50 +179,100 @@ class _Eval:
     lengths: FloatArray  # (2,)
 
 
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _kernel(a: FloatArray, tau: FloatArray, load: FloatArray, coef: FloatArray, k: FloatArray,
+            l0: FloatArray, W: FloatArray, c: FloatArray, r_given: FloatArray,
+            use_r: bool) -> tuple[Any, ...]:  # pragma: no cover - compiled
+    """The closed forms of the module docstring, one pass over the segments.
+
+    Returns (g, rho, rho', rho'', E, Pi, grad, Hess, tip, Jacobian, L); arrays
+    (2, n) are (loop, segment). Loop 2 is loop 1 mirrored (alpha -> -alpha):
+    the even part of rho^2 is shared and the odd part changes sign.
+    """
+    n = a.shape[0]
+    g = np.empty((2, n))
+    r = np.empty((2, n))
+    r1 = np.empty((2, n))
+    r2 = np.empty((2, n))
+    grad = np.zeros(n)
+    hess = np.zeros((n, n))
+    lengths = np.zeros(2)
+    energy = 0.0
+    for i in range(n):
+        K, P, Q, R, S = coef[i, 0], coef[i, 1], coef[i, 2], coef[i, 3], coef[i, 4]
+        c1, s1 = np.cos(a[i]), np.sin(a[i])
+        c2, s2 = np.cos(2.0 * a[i]), np.sin(2.0 * a[i])
+        even, odd = K + P * c1 + R * c2, Q * s1 + S * s2
+        de, do = -P * s1 - 2.0 * R * s2, Q * c1 + 2.0 * S * c2
+        d2e, d2o = -P * c1 - 4.0 * R * c2, -Q * s1 - 4.0 * S * s2
+        for j in range(2):
+            sg = 1.0 if j == 0 else -1.0
+            gj = even + sg * odd
+            g[j, i] = gj
+            rj = r_given[j, i] if use_r else np.sqrt(max(gj, 0.0))
+            r[j, i] = rj
+            d1 = (de + sg * do) / (2.0 * rj)
+            d2 = ((d2e + sg * d2o) - 2.0 * d1 * d1) / (2.0 * rj)
+            r1[j, i], r2[j, i] = d1, d2
+            ext = rj - l0[i]
+            f = k[j, i] * ext + tau[j]       # spring and cable act along the same line
+            energy += 0.5 * k[j, i] * ext * ext
+            lengths[j] += rj
+            grad[i] += f * d1
+            hess[i, i] += f * d2 + k[j, i] * d1 * d1
+    fx, fy, mom = load[0], load[1], load[2]
+    jac = np.zeros((3, n))
+    x = 0.0
+    y = 0.0
+    th = 0.0
+    for i in range(n):
+        th += 2.0 * a[i]
+        jac[2, i] = 2.0
+    for q in range(W.shape[0]):
+        phi = 0.0
+        for i in range(n):
+            phi += W[q, i] * a[i]
+        csp, ccp = c[q] * np.sin(phi), c[q] * np.cos(phi)
+        x -= csp
+        y += ccp
+        w = -fx * csp + fy * ccp
+        for i in range(n):
+            jac[0, i] -= ccp * W[q, i]
+            jac[1, i] -= csp * W[q, i]
+            for l in range(n):
+                hess[i, l] += w * W[q, i] * W[q, l]
+    for i in range(n):
+        grad[i] += -fx * jac[0, i] - fy * jac[1, i] - 2.0 * mom
+    pi = energy + tau[0] * lengths[0] + tau[1] * lengths[1] - fx * x - fy * y - mom * th
+    tip = np.array([x, y, th])
+    return g, r, r1, r2, energy, pi, grad, hess, tip, jac, lengths
+
+
+_NO_R = np.zeros((2, 0))
+
+
 def _evaluate(m: StackModel, a: FloatArray, tau: FloatArray, load: FloatArray) -> _Eval:
     """Pi, grad Pi, Hess Pi at alpha for tensions tau and load (Fx, Fy, M).
 
-    The trigonometric polynomial of rho^2 is evaluated inline on the model's
-    coefficients for speed (one cos/sin of alpha and 2 alpha for both loops);
-    tests check it against :func:`tenstack.segment.rho_squared` and
-    :func:`tenstack.energy.energy` at every order.
+    The trigonometric polynomial of rho^2 is evaluated by a small compiled
+    kernel on the model's coefficients (from
+    :func:`tenstack.segment.loop_coefficients`) for speed; the tests check it
+    against :func:`tenstack.segment.rho_squared` and
+    :func:`tenstack.energy.energy` at every order. Near a zero-length piece
+    sqrt(rho^2) loses half the digits, so rho then comes from the points
+    (:func:`tenstack.segment.rho`).
     """
-    K, P, Q, R, S = m.coef.T
-    c1, s1 = np.cos(a), np.sin(a)
-    c2, s2 = np.cos(2 * a), np.sin(2 * a)
-    even, odd = K + P * c1 + R * c2, Q * s1 + S * s2
-    de, do = -P * s1 - 2 * R * s2, Q * c1 + 2 * S * c2
-    d2e, d2o = -P * c1 - 4 * R * c2, -Q * s1 - 4 * S * s2
-    g = np.array([even + odd, even - odd])          # loop 2: rho2(a) = rho1(-a)
-    g1 = np.array([de + do, de - do])
-    g2 = np.array([d2e + d2o, d2e - d2o])
-    if g.min() < 1e-6 * K.min():
-        # near a zero-length cable sqrt(g) loses half the digits: use the points
+    a = np.ascontiguousarray(a, dtype=np.float64)
+    tau = np.ascontiguousarray(tau, dtype=np.float64)
+    load = np.ascontiguousarray(load, dtype=np.float64)
+    out = _kernel(a, tau, load, m.coef, m.k, m.l0, m.W, m.c, _NO_R, False)
+    if out[0].min() < 1e-6 * m.coef[:, 0].min():
         r = np.array([[float(rho(*s.params, a[i], loop)) for i, s in enumerate(m.stack.segments)]
                       for loop in (1, 2)])
-    else:
-        r = np.sqrt(g)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        r1 = g1 / (2 * r)
-        r2 = (g2 - 2 * r1 * r1) / (2 * r)
-    ext = r - m.l0
-    f = m.k * ext + tau[:, None]
-    energy = 0.5 * float(np.sum(m.k * ext * ext))
-    phi = m.W @ a
-    sp, cp = np.sin(phi), np.cos(phi)
-    csp, ccp = m.c * sp, m.c * cp
-    x, y, th = -float(csp.sum()), float(ccp.sum()), 2.0 * float(a.sum())
-    jac = np.empty((3, m.n))
-    jac[0] = -(ccp @ m.W)
-    jac[1] = -(csp @ m.W)
-    jac[2] = 2.0
-    fx, fy, mom = load
-    lengths = r.sum(axis=1)
-    pi = energy + float(tau @ lengths) - fx * x - fy * y - mom * th
-    grad = (f * r1).sum(axis=0) - fx * jac[0] - fy * jac[1] - 2.0 * mom
-    hess = (m.W.T * (-fx * csp + fy * ccp)) @ m.W
-    hess[np.diag_indices(m.n)] += (f * r2 + m.k * r1 * r1).sum(axis=0)
-    return _Eval(r, r1, r2, energy, pi, grad, hess, np.array([x, y, th]), jac, lengths)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out = _kernel(a, tau, load, m.coef, m.k, m.l0, m.W, m.c, r, True)
+    _g, r, r1, r2, energy, pi, grad, hess, tip, jac, lengths = out
+    return _Eval(r, r1, r2, float(energy), float(pi), grad, hess, tip, jac, lengths)
 
 
 def _load(tip_force: ArrayLike, tip_moment: float) -> FloatArray:
@@ -419,7 +470,7 @@ class _State:
 def _gtol(m: StackModel, tau: FloatArray, load: FloatArray) -> float:
     """Convergence tolerance on |grad Pi|: 1e-12 of its natural scale."""
     scale = m.stiffness * m.size**2 + float(np.abs(tau).sum() + np.abs(load[:2]).sum()) * m.size
-    return 1e-12 * (scale + abs(float(load[2])))
+    return 1e-13 * (scale + abs(float(load[2])))
 
 
 def _zero_length(m: StackModel, ev: _Eval, rel: float = 1e-9) -> str | None:
@@ -1400,47 +1451,49 @@ class Curvature:
 def curvature(stack: Stack, alphas: ArrayLike) -> Curvature:
     """Radius of the least-squares circle through the plate centres (geometric fit).
 
-    Minimises sum (|p_i - c| - R)^2 (Gauss-Newton from the algebraic Kasa fit).
-    A stack whose centres are collinear to 1e-9 of its size has radius inf.
+    Minimises sum (|p_i - c| - R)^2 by Gauss-Newton from the algebraic (Kasa)
+    fit, for a whole batch at once. Centres collinear to 1e-9 of the stack's
+    size (or a radius beyond 1e9 sizes) mean a straight stack: radius inf.
     """
     a = np.asarray(alphas, dtype=float)
     pts = plate_centres(stack, a)
     shape = pts.shape[:-2]
-    flat = pts.reshape(-1, pts.shape[-2], 2)
-    m = model(stack)
-    R = np.full(len(flat), np.inf)
-    C = np.full((len(flat), 2), np.nan)
-    K = np.zeros(len(flat))
-    rms = np.zeros(len(flat))
-    for b, p in enumerate(flat):
-        R[b], C[b], K[b], rms[b] = _fit_circle(p, m.size)
-    return Curvature(R.reshape(shape), K.reshape(shape), C.reshape((*shape, 2)),
-                     rms.reshape(shape))
-
-
-def _fit_circle(p: FloatArray, size: float) -> tuple[float, FloatArray, float, float]:
-    q = p - p.mean(axis=0)
-    sv = np.linalg.svd(q, compute_uv=False)
-    if sv[-1] <= 1e-9 * size:  # collinear: straight
-        return math.inf, np.array([np.nan, np.nan]), 0.0, float(sv[-1] / math.sqrt(len(p)))
-    # Kasa: x^2 + y^2 + D x + E y + F = 0, least squares
-    A = np.column_stack([q, np.ones(len(q))])
-    rhs = -(q * q).sum(axis=1)
-    D, E, F = np.linalg.lstsq(A, rhs, rcond=None)[0]
-    c = np.array([-D / 2, -E / 2])
-    r = math.sqrt(max(float(c @ c - F), 0.0))
-    for _ in range(20):  # Gauss-Newton on the geometric distances
-        d = q - c
-        dist = np.hypot(d[:, 0], d[:, 1])
-        res = dist - r
-        J = np.column_stack([-d / dist[:, None], -np.ones(len(q))])
-        step = np.linalg.lstsq(J, -res, rcond=None)[0]
-        c, r = c + step[:2], r + step[2]
-        if float(np.abs(step).max()) <= 1e-15 * max(r, size):
+    p = pts.reshape(-1, pts.shape[-2], 2)
+    size = model(stack).size
+    mean = p.mean(axis=1, keepdims=True)
+    q = p - mean
+    sv = np.linalg.svd(q, compute_uv=False)[:, -1]
+    straight = ~(sv > 1e-9 * size)
+    # Kasa: x^2 + y^2 + D x + E y + F = 0 in the least-squares sense (normal equations)
+    A = np.concatenate([q, np.ones(q.shape[:-1] + (1,))], axis=-1)
+    rhs = -(q * q).sum(axis=-1)
+    ata = np.einsum("bpi,bpj->bij", A, A)
+    ata[straight] = np.eye(3)
+    z = np.linalg.solve(ata, np.einsum("bpi,bp->bi", A, rhs)[..., None])[..., 0]
+    c = -0.5 * z[:, :2]
+    r = np.sqrt(np.maximum((c * c).sum(axis=-1) - z[:, 2], 0.0))
+    straight |= ~(r < 1e9 * size)
+    c[straight], r[straight] = 0.0, 1.0
+    for _ in range(30):  # Gauss-Newton on the geometric distances
+        d = q - c[:, None, :]
+        dist = np.maximum(np.hypot(d[..., 0], d[..., 1]), 1e-300)
+        res = dist - r[:, None]
+        J = np.concatenate([-d / dist[..., None], -np.ones(dist.shape + (1,))], axis=-1)
+        jtj = np.einsum("bpi,bpj->bij", J, J)
+        jtj[straight] = np.eye(3)
+        step = np.linalg.solve(jtj, -np.einsum("bpi,bp->bi", J, res)[..., None])[..., 0]
+        step[straight] = 0.0
+        c, r = c + step[:, :2], r + step[:, 2]
+        if float(np.abs(step).max(initial=0.0)) <= 1e-15 * max(float(r.max(initial=0.0)), size):
             break
-    d = q - c
-    rms = float(np.sqrt(np.mean((np.hypot(d[:, 0], d[:, 1]) - r) ** 2)))
-    # sign: the stack leaves its base along +y; a centre on the left (x below the
-    # base centre's) means a left (counter-clockwise) bend
-    sign = 1.0 if float((c - q[0])[0]) < 0 else -1.0
-    return abs(r), c + p.mean(axis=0), sign / abs(r), rms
+    d = q - c[:, None, :]
+    rms = np.sqrt(np.mean((np.hypot(d[..., 0], d[..., 1]) - r[:, None]) ** 2, axis=-1))
+    # sign: the stack leaves its base along +y; a centre on the left of the base
+    # centre means a left (counter-clockwise) bend
+    sign = np.where(c[:, 0] - q[:, 0, 0] < 0, 1.0, -1.0)
+    radius = np.where(straight, np.inf, np.abs(r))
+    kappa = np.where(straight, 0.0, sign / np.abs(r))
+    centre = np.where(straight[:, None], np.nan, c + mean[:, 0, :])
+    rms = np.where(straight, sv / math.sqrt(p.shape[1]), rms)
+    return Curvature(radius.reshape(shape), kappa.reshape(shape), centre.reshape((*shape, 2)),
+                     rms.reshape(shape))

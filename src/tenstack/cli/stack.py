@@ -195,7 +195,7 @@ def _csv(header: list[str], rows: list[list[Any]]) -> str:
 
 def _trajectory_csv(stack: Stack, tr: statics.Trajectory) -> str:
     names = segment_names(stack.n)
-    c = "tension" if tr.mode == "tension" else "length_cmd"
+    c = "cmd_tension" if tr.mode == "tension" else "cmd_length"
     header = ["step", f"{c}_left", f"{c}_right", *[f"alpha_{n}" for n in names], "x", "y",
               "theta", "tension_left", "tension_right", "length_left", "length_right",
               "energy", "radius", "stable", "ok"]
@@ -270,7 +270,7 @@ def trajectory_cmd(
 
 def _workspace_csv(stack: Stack, ws: statics.Workspace) -> str:
     names = segment_names(stack.n)
-    c = "tension" if ws.mode == "tension" else "length_cmd"
+    c = "cmd_tension" if ws.mode == "tension" else "cmd_length"
     header = [f"{c}_left", f"{c}_right", *[f"alpha_{n}" for n in names], "x", "y", "theta",
               "tension_left", "tension_right", "length_left", "length_right", "energy",
               "radius", "stable"]
