@@ -1465,7 +1465,7 @@ def curvature(stack: Stack, alphas: ArrayLike) -> Curvature:
     sv = np.linalg.svd(q, compute_uv=False)[:, -1]
     straight = ~(sv > 1e-9 * size)
     # Kasa: x^2 + y^2 + D x + E y + F = 0 in the least-squares sense (normal equations)
-    A = np.concatenate([q, np.ones(q.shape[:-1] + (1,))], axis=-1)
+    A = np.concatenate([q, np.ones((*q.shape[:-1], 1))], axis=-1)
     rhs = -(q * q).sum(axis=-1)
     ata = np.einsum("bpi,bpj->bij", A, A)
     ata[straight] = np.eye(3)
@@ -1478,7 +1478,7 @@ def curvature(stack: Stack, alphas: ArrayLike) -> Curvature:
         d = q - c[:, None, :]
         dist = np.maximum(np.hypot(d[..., 0], d[..., 1]), 1e-300)
         res = dist - r[:, None]
-        J = np.concatenate([-d / dist[..., None], -np.ones(dist.shape + (1,))], axis=-1)
+        J = np.concatenate([-d / dist[..., None], -np.ones((*dist.shape, 1))], axis=-1)
         jtj = np.einsum("bpi,bpj->bij", J, J)
         jtj[straight] = np.eye(3)
         step = np.linalg.solve(jtj, -np.einsum("bpi,bp->bi", J, res)[..., None])[..., 0]
