@@ -162,3 +162,26 @@ def test_design_file_stack_table(tmp_path, capsys):
     code, out, _ = run(["stack", "equilibrium", "--design", str(f), "--segments", "4",
                         "--tensions", "0.5", "0", "--json"], capsys)
     assert len(json.loads(out)["alphas"]) == 4
+
+
+def test_design_file_segments_one_by_one(tmp_path, capsys):
+    f = tmp_path / "d.toml"
+    f.write_text("[segment]\nh1 = 0.2\nh2 = 1.0\nh3 = 0.2\nl1 = 1.0\nl2 = 0.8\n"
+                 "[[stack.segment]]\nh1 = 0.2\nh2 = 1.0\nh3 = 0.2\nl1 = 1.0\nl2 = 0.8\nk1 = 2.0\n"
+                 "[[stack.segment]]\nh1 = 0.1\nh2 = 0.7\nh3 = 0.1\nl1 = 0.8\nl2 = 0.6\n"
+                 "free_length = 0.3\n")
+    code, out, _ = run(["stack", "equilibrium", "--design", str(f), "--tensions", "0.4", "0",
+                        "--json"], capsys)
+    d = json.loads(out)
+    assert code == 0 and len(d["alphas"]) == 2
+    stack = Stack((Segment(0.2, 1, 0.2, 1, 0.8), Segment(0.1, 0.7, 0.1, 0.8, 0.6)),
+                  (Springs(2.0, 1.0), Springs(1.0, 1.0, free_length=0.3)))
+    assert d["alphas"] == pytest.approx(statics.equilibrium(stack, (0.4, 0)).alphas.tolist(),
+                                        abs=1e-12)
+    code, _, err = run(["stack", "equilibrium", "--design", str(f), "--segments", "3",
+                        "--tensions", "0.4", "0"], capsys)
+    assert code == 2 and "2 [[stack.segment]] tables" in err
+    f.write_text(f.read_text().replace("l1 = 0.8", "l1 = 0.7"))
+    code, _, err = run(["stack", "equilibrium", "--design", str(f), "--tensions", "0", "0"],
+                       capsys)
+    assert code == 2 and "must equal" in err

@@ -92,14 +92,68 @@ def stack_from_table(segment: Segment, springs: Springs, table: Mapping[str, Any
     """The stack a design file describes: its ``[stack]`` table over its segment.
 
     Keys: ``segments`` (count, default 3), ``scale`` (default l2/l1). ``n``
-    (from the command line) overrides ``segments``.
+    (from the command line) overrides ``segments``. Segments can instead be
+    given one by one, base first, as ``[[stack.segment]]`` tables with the
+    keys of ``[segment]`` (h1, h2, h3, l1, l2) and optionally of ``[springs]``
+    (k1, k2, free_length_ratio or free_length; default: the design's
+    springs); each base half-width l1 must equal the l2 below it::
+
+        [[stack.segment]]
+        h1 = 0.2
+        h2 = 1.0
+        h3 = 0.2
+        l1 = 1.0
+        l2 = 0.8
+        k1 = 2.0
+
+        [[stack.segment]]
+        h1 = 0.1
+        h2 = 0.8
+        h3 = 0.1
+        l1 = 0.8
+        l2 = 0.6
     """
     table = dict(table or {})
-    unknown = set(table) - {"segments", "scale"}
+    unknown = set(table) - {"segments", "scale", "segment"}
     if unknown:
         raise ValueError(f"unknown key stack.{sorted(unknown)[0]}")
+    if "segment" in table:
+        return _listed_stack(springs, table, n)
     count = table.get("segments", 3) if n is None else n
     return Stack.regular(segment, count, springs, table.get("scale"))
+
+
+def _listed_stack(springs: Springs, table: Mapping[str, Any], n: int | None) -> Stack:
+    items = table["segment"]
+    if not isinstance(items, list) or not items or not all(isinstance(t, Mapping)
+                                                           for t in items):
+        raise ValueError("stack.segment must be a list of tables ([[stack.segment]])")
+    if "scale" in table:
+        raise ValueError("give stack.scale or [[stack.segment]] tables, not both")
+    for name, count in (("stack.segments", table.get("segments")), ("--segments", n)):
+        if count is not None and count != len(items):
+            raise ValueError(f"{name} = {count!r} but {len(items)} [[stack.segment]] tables")
+    geometry = ("h1", "h2", "h3", "l1", "l2")
+    spring_keys = ("k1", "k2", "free_length_ratio", "free_length")
+    segs, sprs = [], []
+    for i, t in enumerate(items):
+        bad = set(t) - set(geometry) - set(spring_keys)
+        if bad:
+            raise ValueError(f"unknown key stack.segment[{i}].{sorted(bad)[0]}")
+        missing = [k for k in geometry if k not in t]
+        if missing:
+            raise ValueError(f"missing key stack.segment[{i}].{missing[0]}")
+        segs.append(Segment(*(t[k] for k in geometry)))
+        if "free_length" in t and "free_length_ratio" in t:
+            raise ValueError(f"stack.segment[{i}]: give free_length or free_length_ratio")
+        k1, k2 = t.get("k1", springs.k1), t.get("k2", springs.k2)
+        if "free_length" in t:
+            sprs.append(Springs(k1, k2, free_length=t["free_length"]))
+        elif "free_length_ratio" in t:
+            sprs.append(Springs(k1, k2, free_length_ratio=t["free_length_ratio"]))
+        else:
+            sprs.append(Springs(k1, k2, springs.free_length_ratio, springs.free_length))
+    return Stack(tuple(segs), tuple(sprs))
 
 
 def _angles(stack: Stack, alphas: ArrayLike) -> FloatArray:
