@@ -183,14 +183,22 @@ def _total_energy_kernel(h1: FloatArray, h2: FloatArray, h3: FloatArray, l1: Flo
                 most = max(most, k)
         lo = 0.0
         gap = 0.5  # 1 - hi of the inner panel p: 2^-(p+1), exact
+        na = 0
+        for j in range(m):
+            if panels[j] > 0:
+                idx[na] = j
+                na += 1
         for p in range(most):
-            na = 0
-            for j in range(m):
-                if panels[j] > p:
-                    idx[na] = j
-                    na += 1
             hi = 1.0 - gap
             _panel_sums(C, idx, na, lo, hi, panels, p, xs, ws, acc, work)
+            # the designs with a further panel: filter the active list in place
+            # (cost ~ panels in all, not levels x block)
+            keep = 0
+            for k in range(na):
+                if panels[idx[k]] > p + 1:
+                    idx[keep] = idx[k]
+                    keep += 1
+            na = keep
             lo = hi
             gap *= 0.5
         for j in range(m):
