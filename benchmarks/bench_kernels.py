@@ -58,6 +58,15 @@ def main() -> None:
             n, lambda: kernels.total_energy(*d, alpha_sing=a)),
         "alpha_sing + E_t": best_rate(n, lambda: kernels.total_energy(*d)),
     }
+    # one thread too: a figure per core, less hostage to a busy shared machine
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        rates["alpha_sing() on 1 thread"] = best_rate(n, lambda: alpha_sing(*d), 3)
+        rates["E_t kernel on 1 thread"] = best_rate(
+            n, lambda: kernels.total_energy(*d, alpha_sing=a), 3)
+    finally:
+        numba.set_num_threads(threads)
     m = 20_000
     t0 = time.perf_counter()
     numpy_roots_loop(*(x[:m] for x in d))
