@@ -84,9 +84,15 @@ from tenstack.stack import Stack, cable_lengths, plate_centres, segment_names
 FloatArray = NDArray[np.float64]
 Mode = Literal["tension", "length"]
 
-#: Equilibria are sought with every |alpha_i| <= pi: at alpha = pi a segment is
-#: folded flat (its plate turned a full turn); the model is 2 pi periodic beyond.
+#: Joint range: equilibria are sought with every |alpha_i| < pi. At alpha = pi a
+#: segment is folded flat onto itself (links through each other, the plate
+#: turned a full turn): a stationary point by symmetry, never a real pose.
 ALPHA_LIMIT = math.pi
+_RANGE = ALPHA_LIMIT - 1e-6
+
+
+def _in_range(a: FloatArray) -> bool:
+    return bool(np.all(np.isfinite(a))) and float(np.abs(a).max()) < _RANGE
 
 __all__ = [
     "Compliance",
@@ -652,14 +658,14 @@ class _Problem:
             return np.zeros(m.n)
 
     def relax(self, a0: FloatArray, u: FloatArray, hint: FloatArray | None = None,
-              lam0: FloatArray | None = None) -> tuple[_State | None, str]:
+              lam0: FloatArray | None = None, far: bool = False) -> tuple[_State | None, str]:
         """The local minimum the mechanism falls into from a0 (descent, then Newton).
 
         Where a0 is a stationary point that is not a minimum (a symmetric
         saddle), it leaves along the most negative curvature direction, on the
         side ``hint`` (a direction in alpha) points to, else the lower one.
         """
-        st, why = self._descend(a0, u, lam0)
+        st, why = self._descend(a0, u, lam0, far)
         for _ in range(3):
             if st is None or _is_stable(self.m, st):
                 return st, why
@@ -680,8 +686,8 @@ class _Problem:
             st = min(cands, key=lambda s: (s.ev.pi, tuple(s.a)))
         return st, why
 
-    def _descend(self, a0: FloatArray, u: FloatArray,
-                 lam0: FloatArray | None) -> tuple[_State | None, str]:
+    def _descend(self, a0: FloatArray, u: FloatArray, lam0: FloatArray | None,
+                 far: bool = False) -> tuple[_State | None, str]:
         m, load = self.m, u[2:]
         if self.mode == "tension":
             tau = u[:2]
@@ -697,38 +703,43 @@ class _Problem:
                 res = optimize.minimize(fun, a0, jac=True, hess=hess, method="trust-exact",
                                         options={"gtol": 1e-13 * m.stiffness * m.size**2,
                                                  "maxiter": 500})
-            if not np.all(np.isfinite(res.x)) or \
-                    float(np.abs(res.x).max()) > ALPHA_LIMIT * (1 + 1e-9):
-                return None, f"no local minimum with every |alpha| <= pi ({res.message})"
+            if not _in_range(np.asarray(res.x)):
+                return None, f"no local minimum with every |alpha| < pi ({res.message})"
             ev = _evaluate(m, np.asarray(res.x), tau, load)
             if ev.rho.min() < 1e-6 * m.size:
                 # Pi has a cone point where a piece has zero length (the eyelets
                 # meet): an equilibrium the smooth model cannot represent
                 return None, str(_zero_length(m, ev, 1e-6)) + " (the eyelets meet)"
             st, why = _newton_tension(m, np.asarray(res.x), tau, load, maxit=100)
+            if st is not None and not _in_range(st.a):
+                return None, "no local minimum with every |alpha| < pi (folds flat)"
             return st, why if st is not None else f"{why} after descent ({res.message})"
         best: tuple[_State | None, str] = (None, "")
-        for x0 in self._length_starts(a0, u):
+        for x0 in self._length_starts(a0, u, far):
             st, why = self._descend_length(x0, u)
             if st is not None and _is_stable(m, st):
                 return st, why
             best = best if best[0] is not None else (st, why)
         return best
 
-    def _length_starts(self, a0: FloatArray, u: FloatArray) -> list[FloatArray]:
-        """a0, then a0 moved along the directions the taut cables allow, then home.
+    def _length_starts(self, a0: FloatArray, u: FloatArray, far: bool) -> list[FloatArray]:
+        """a0, then a0 moved a little along the cables' null space (and home if ``far``).
 
         From a pose where the taut set turns back (a fold of the constraint
-        manifold) SLSQP's linearised constraints are incompatible; a step along
-        the manifold or a fresh start finds the basin the mechanism falls into.
+        manifold) SLSQP's linearised constraints are incompatible; a small step
+        finds the basin the mechanism falls into. A quasi-static motion never
+        jumps to a far start: where no nearby pose holds the commanded lengths,
+        the cables cannot be reeled in further (the motors stall).
         """
         m = self.m
         ev = _evaluate(m, a0, np.zeros(2), u[2:])
         starts = [a0]
+        # along the motions that keep the cables at their lengths to first order
         q, _r = np.linalg.qr(ev.drho.T, mode="complete")
-        for v in q.T:
+        for v in q.T[2:] if m.n > 2 else q.T:
             starts += [a0 + 0.05 * v, a0 - 0.05 * v]
-        starts.append(np.zeros(m.n))
+        if far:
+            starts.append(np.zeros(m.n))
         return starts
 
     def _descend_length(self, a0: FloatArray, u: FloatArray) -> tuple[_State | None, str]:
@@ -747,9 +758,9 @@ class _Problem:
             res = optimize.minimize(fun_l, np.clip(a0, -ALPHA_LIMIT, ALPHA_LIMIT), jac=True,
                                     constraints=cons, method="SLSQP",
                                     bounds=[(-ALPHA_LIMIT, ALPHA_LIMIT)] * m.n,
-                                    options={"ftol": 1e-14, "maxiter": 500})
+                                    options={"ftol": 1e-14, "maxiter": 200})
         x = np.asarray(res.x)
-        if not np.all(np.isfinite(x)) or float(np.abs(x).max()) >= ALPHA_LIMIT - 1e-9:
+        if not _in_range(x):
             return None, _unreachable(res)
         ev = _evaluate(m, x, zero, load)
         act = tuple(j for j in (0, 1) if ev.lengths[j] > cmd[j] - 1e-7 * m.size)
@@ -758,7 +769,10 @@ class _Problem:
             JA = ev.drho[list(act)]
             sol = np.linalg.lstsq(JA.T, -ev.grad, rcond=None)[0]
             lam[list(act)] = sol
-        return _solve_length(m, x, lam, act, cmd, load)
+        st, why = _solve_length(m, x, lam, act, cmd, load)
+        if st is not None and not _in_range(st.a):
+            return None, "no local minimum with every |alpha| < pi (folds flat)"
+        return st, why
 
 
 def _unreachable(res: Any) -> str:
@@ -828,8 +842,8 @@ class _Tracker:
             pred = st.a + h * tan
             u = u1 if s + h >= 1.0 else u0 + (s + h) * du
             new, why = prob.solve(st, pred, u, maxit=12)
-            if new is not None and float(np.abs(new.a).max()) > ALPHA_LIMIT * (1 + 1e-9):
-                new, why = None, "left the joint range |alpha| <= pi"
+            if new is not None and not _in_range(new.a):
+                new, why = None, "left the joint range |alpha| < pi"
             ok = (new is not None and float(np.abs(new.a - pred).max()) <= self.max_corr
                   and float(np.abs(new.a - st.a).max()) <= 2 * self.max_da
                   and _is_stable(m, new))
@@ -1005,7 +1019,7 @@ def equilibrium(stack: Stack, tensions: ArrayLike | None = None,
     prob = _Problem(m, mode)
     if start is not None:
         # released at ``start``, the mechanism settles into a local minimum
-        st, why = prob.relax(_alphas(m, start), u)
+        st, why = prob.relax(_alphas(m, start), u, far=True)
         if st is None:
             return _failed(prob, u, why)
         return _finish(prob, st, u)

@@ -294,7 +294,7 @@ def workspace_cmd(
     mode: ModeOpt = "tension",
     first: Annotated[Pair | None, typer.Option(
         "--first", help="range LO HI of the left command (default: tensions 0..k L_home(A); "
-        "lengths 0.7..1 x the home cable length)")] = None,
+        "lengths 0.6..1.4 x the home cable length)")] = None,
     second: Annotated[Pair | None, typer.Option(
         "--second", help="range LO HI of the right command (default: as --first)")] = None,
     grid: Annotated[tuple[int, int], typer.Option("--grid", help="grid points N1 N2")]
@@ -316,7 +316,7 @@ def workspace_cmd(
         default: Pair = (0.0, float(m.stiffness * m.home_lengths[0]))
     else:
         home = float(np.sum(m.home_lengths))
-        default = (0.7 * home, home)
+        default = (0.6 * home, 1.4 * home)
     r1 = first if first is not None else default
     r2 = second if second is not None else r1
     ws = statics.workspace(stack, md, r1, r2, grid, tip_force, tip_moment)
