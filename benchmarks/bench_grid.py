@@ -16,22 +16,11 @@ import sys
 import time
 
 import numpy as np
+from bench_alpha_sing import numpy_roots_loop  # the one baseline of every benchmark
 
-from tenstack import rootfinding
 from tenstack.designspace import chunk, paper_space
 from tenstack.optimize import grid_search
-from tenstack.singularity import alpha_sing, eq10_coefficients
-
-
-def numpy_roots_loop(h1, h2, h3, l1, l2) -> np.ndarray:  # type: ignore[no-untyped-def]
-    """Baseline: np.roots per design on eq. (9)'s half-angle quartic, keep real roots."""
-    out = np.empty(len(h1))
-    for i in range(len(h1)):
-        c = rootfinding.half_angle_quartic(*eq10_coefficients(h1[i], h2[i], h3[i], l1[i], l2[i]))
-        r = np.roots(c[::-1])
-        real = r[np.abs(r.imag) < 1e-9].real
-        out[i] = np.min(np.abs(2 * np.arctan(real))) if real.size else np.pi
-    return out
+from tenstack.singularity import alpha_sing
 
 
 def peak_rss_mib() -> float:

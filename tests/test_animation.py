@@ -88,7 +88,7 @@ def test_bad_options_are_value_errors(kw):
 
 
 def test_a_segment_without_travel_is_refused():
-    # h1 = h2 = h3 = 0: eq. (10) vanishes at alpha = 0, so alpha_sing = 0
+    # h1 = h2 = h3 = 0: eq. (9) vanishes at alpha = 0, so alpha_sing = 0
     with pytest.raises(ValueError, match="alpha_sing = 0"):
         segment_animation(Segment(0.0, 0.0, 0.0, 1.0, 1.0), Springs(), frames=4, size=SMALL)
 

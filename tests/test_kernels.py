@@ -12,7 +12,12 @@ from hypothesis import given
 from strategies import designs
 from tenstack import energy, kernels, rootfinding
 from tenstack.segment import Segment, home_length, rho_squared_coefficients
-from tenstack.singularity import _alpha_sing_kernel, alpha_sing, eq10_coefficients, singularities
+from tenstack.singularity import (
+    _alpha_sing_kernel,
+    alpha_sing,
+    singularities,
+    singularity_coefficients,
+)
 from test_singularity import _tangency_designs
 
 
@@ -30,8 +35,8 @@ def certified_error(d, value):
     return max(lo - value, value - hi, 0.0)
 
 
-def eq10_quartic(d):
-    k0, a1, b1, a2, b2 = eq10_coefficients(*d)
+def singularity_quartic(d):
+    k0, a1, b1, a2, b2 = singularity_coefficients(*d)
     c = np.array(rootfinding.half_angle_quartic(k0, a1, b1, a2, b2))
     m = np.array(rootfinding.half_angle_quartic(abs(k0), abs(a1), abs(b1), abs(a2), abs(b2),
                                                 True))
@@ -43,7 +48,7 @@ def route_lockstep(designs, start="zero"):
     """Route 1 (and 2) alone: Halley in lock-step, then certify_nearest."""
     out = []
     for d in designs:
-        _trig, c, m, scale = eq10_quartic(d)
+        _trig, c, m, scale = singularity_quartic(d)
         v = 16 * rootfinding._EPS * (m.max() + 16 * scale)
         if abs(c[0]) <= v + 16 * rootfinding._EPS * m[0]:
             out.append(-1.0)
@@ -63,7 +68,7 @@ def route_isolation(designs):
     """Route 3 alone: Descartes isolation (smallest_root_fast)."""
     out = []
     for d in designs:
-        trig, _c, _m, scale = eq10_quartic(d)
+        trig, _c, _m, scale = singularity_quartic(d)
         out.append(rootfinding.smallest_root_fast(*trig, scale))
     return np.array(out)
 
@@ -162,7 +167,7 @@ def test_gauss_rule_has_its_exactness_degree():
 
 
 def mp_total_energy(d, a, k1=1.0, k2=1.0, ratio=0.4):
-    """E_t by mpmath's tanh-sinh quadrature of eq. (9), from the points (eqs. 2-6):
+    """E_t by mpmath's tanh-sinh quadrature of eq. (11), from the points (eqs. 2-6):
     independent of the kernel's half-angle substitution."""
     mpmath.mp.dps = 20
     h1, h2, h3, l1, l2 = (mpmath.mpf(float(x)) for x in d)

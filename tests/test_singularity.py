@@ -14,14 +14,14 @@ from tenstack.segment import Segment, rho_squared_coefficients
 from tenstack.singularity import (
     alpha_sing,
     closed_form_alpha,
-    eq10_coefficients,
     exact_singularities,
     singularities,
+    singularity_coefficients,
 )
 
 h1, h2, h3, l1, l2, a = sp.symbols("h1 h2 h3 l1 l2 alpha", real=True)
 C, S = sp.cos(a), sp.sin(a)
-# Eq. (10) as printed in the paper.
+# Eq. (9) as printed in the paper.
 PAPER_EQ10 = (-8 * h3**2 * C**3 * S + 8 * h3**2 * C * S - 8 * l2**2 * C**3 * S
               + 8 * l2**2 * C * S - 4 * h3 * S * C**2 * h2 - 4 * h3 * S**3 * h2
               - 4 * h3 * C**2 * l1 + 4 * h3 * S**2 * l1 - 4 * l2 * C**2 * h1 + 4 * l2 * S**2 * h1
@@ -29,12 +29,12 @@ PAPER_EQ10 = (-8 * h3**2 * C**3 * S + 8 * h3**2 * C * S - 8 * l2**2 * C**3 * S
               - 8 * l2**2 * S**3 * C - 8 * h3 * C * h1 * S - 2 * h2 * S * h1 + 2 * h2 * S * h3)
 
 
-def test_eq10_is_exactly_the_derivative_of_rho1_squared():
+def test_eq9_is_exactly_the_derivative_of_rho1_squared():
     K, P, Q, R, S_ = rho_squared_coefficients(h1, h2, h3, l1, l2)
     rho1_sq = K + P * C + Q * S + R * sp.cos(2 * a) + S_ * sp.sin(2 * a)
     d_rho2 = sp.diff(rho1_sq, a)
     assert sp.simplify(sp.expand_trig(PAPER_EQ10 - d_rho2)) == 0
-    k0, a1, b1, a2, b2 = eq10_coefficients(h1, h2, h3, l1, l2)
+    k0, a1, b1, a2, b2 = singularity_coefficients(h1, h2, h3, l1, l2)
     ours = k0 + a1 * C + b1 * S + a2 * sp.cos(2 * a) + b2 * sp.sin(2 * a)
     assert sp.simplify(sp.expand_trig(PAPER_EQ10 - ours)) == 0
 
@@ -79,7 +79,7 @@ def test_triple_root_is_exactly_half_pi():
 
 
 def test_all_links_zero_is_singular_at_home():
-    # eq. (10) is then 4 l1 l2 sin 2a: not identically zero, singular at alpha = 0.
+    # eq. (9) is then 4 l1 l2 sin 2a: not identically zero, singular at alpha = 0.
     s = singularities(Segment(0, 0, 0, 1, 2))
     assert s.alpha_sing == 0.0
     assert list(s.loop1) == pytest.approx([-math.pi / 2, 0, math.pi / 2, math.pi])
@@ -109,10 +109,10 @@ def test_loop2_is_minus_loop1_and_alpha_sing_at_most_half_pi(d):
 
 
 @given(designs())
-def test_eq10_vanishes_at_singular_angles(d):
+def test_eq9_vanishes_at_singular_angles(d):
     s = singularities(Segment(*d))
     mpmath.mp.dps = 40
-    k0, a1, b1, a2, b2 = (mpmath.mpf(v) for v in eq10_coefficients(*map(mpmath.mpf, d)))
+    k0, a1, b1, a2, b2 = (mpmath.mpf(v) for v in singularity_coefficients(*map(mpmath.mpf, d)))
     def g(x):
         return (k0 + a1 * mpmath.cos(x) + b1 * mpmath.sin(x) + a2 * mpmath.cos(2 * x)
                 + b2 * mpmath.sin(2 * x))
@@ -156,9 +156,9 @@ def _trig(c, x, order=0):
 
 
 def _tangency_designs() -> list[tuple[float, float, float, float, float]]:
-    """Designs whose eq. (10) has (nearly) a double root.
+    """Designs whose eq. (9) has (nearly) a double root.
 
-    Eq. (10) is affine in h2: h2 u(a) + v(a), with u and v read off the library's
+    Eq. (9) is affine in h2: h2 u(a) + v(a), with u and v read off the library's
     coefficients. A double root needs h2 = -v/u and w = v'u - vu' = 0.
     """
     from scipy.optimize import brentq
@@ -169,8 +169,8 @@ def _tangency_designs() -> list[tuple[float, float, float, float, float]]:
     for _ in range(600):
         x1, y1, y2 = rng.uniform(0.05, 1.5, 3)
         x3 = rng.uniform(0.0, 0.2)
-        v = np.array(eq10_coefficients(x1, 0.0, x3, y1, y2))
-        u = np.array(eq10_coefficients(x1, 1.0, x3, y1, y2)) - v
+        v = np.array(singularity_coefficients(x1, 0.0, x3, y1, y2))
+        u = np.array(singularity_coefficients(x1, 1.0, x3, y1, y2)) - v
 
         def w(x, u=u, v=v):
             return _trig(v, x, 1) * _trig(u, x) - _trig(v, x) * _trig(u, x, 1)

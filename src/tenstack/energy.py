@@ -1,7 +1,7 @@
 """Spring energy and stability of one segment (paper, section 4).
 
 Two springs of stiffness k1, k2 act along a1d1 and a2d2 with free length l0,
-by default 40 % of the home length (the paper's choice). Eq. (9):
+by default 40 % of the home length (the paper's choice). Eq. (11):
 
     E(alpha) = 1/2 (k1 (rho1 - l0)^2 + k2 (rho2 - l0)^2).
 
@@ -91,7 +91,7 @@ def _number(name: str, value: object) -> float:
 
 def energy(segment: Segment, springs: Springs, alpha: ArrayLike, order: int = 0,
            l0: float | None = None) -> NDArray[np.float64]:
-    """E(alpha) (eq. 9) or its first or second derivative, in closed form."""
+    """E(alpha) (eq. 11) or its first or second derivative, in closed form."""
     l0 = springs.l0(segment) if l0 is None else l0
     total = np.zeros(np.shape(alpha))
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -6,7 +6,7 @@ lambda = l2/l1 of section 5), the spring stiffnesses and the free-length
 ratio of section 4, the joint angle alpha of one segment and the two cable
 commands (tensions or lengths) of the stack. Every change is sent to the
 server, which computes with the library -- positions (eqs. 2-5), E(alpha)
-(eq. 9), the certified alpha_sing (section 3), the stability verdict
+(eq. 11), the certified alpha_sing (section 3), the stability verdict
 (section 4), the alpha_sing design-space map (the fast batch kernel) and
 the stack's equilibrium (:mod:`tenstack.statics`) -- and sends back plotly
 figures. No mathematics runs in the browser.

@@ -212,7 +212,7 @@ def total_energy(h1: ArrayLike, h2: ArrayLike, h3: ArrayLike, l1: ArrayLike, l2:
                  *, alpha_sing: ArrayLike | None = None, k1: ArrayLike = 1.0,
                  k2: ArrayLike = 1.0, free_length_ratio: ArrayLike | None = None,
                  free_length: ArrayLike | None = None) -> FloatArray:
-    """E_t = int_{-alpha_sing}^{alpha_sing} E d alpha (section 4, eq. 9) for a batch.
+    """E_t = int_{-alpha_sing}^{alpha_sing} E d alpha (section 4, eq. 11) for a batch.
 
     Broadcasts like numpy. ``alpha_sing`` defaults to
     :func:`tenstack.singularity.alpha_sing` of the designs; the free length is

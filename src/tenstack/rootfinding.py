@@ -1,6 +1,6 @@
 """Real roots of degree-2 trigonometric polynomials on the circle.
 
-Every question the paper asks of one segment (singular poses, eq. 10; poses
+Every question the paper asks of one segment (singular poses, eq. 9; poses
 for a given cable length, eq. 7) is the zero set of
 
     g(a) = k0 + a1 cos a + b1 sin a + a2 cos 2a + b2 sin 2a ,   a in (-pi, pi].
@@ -498,7 +498,7 @@ def smallest_root_fast(k0: float, a1: float, b1: float, a2: float, b2: float,
                        scale: float) -> float:
     """|alpha| of the root of g nearest to alpha = 0 by Descartes isolation.
 
-    For g with a root in [-pi/2, 0] (eq. 10 with h >= 0): the nearest root on
+    For g with a root in [-pi/2, 0] (eq. 9 with h >= 0): the nearest root on
     the left is isolated and refined, then (0, r) on the right is searched.
     Returns -1.0 when undecided (the caller tries :func:`smallest_root_kernel`).
     ``scale`` is as in :func:`smallest_root_kernel`.

@@ -231,7 +231,7 @@ class Segment:
         return drho(*self.params, alpha, loop)
 
     def rho_squared(self, alpha: ArrayLike, loop: int = 1, order: int = 0) -> FloatArray:
-        """rho_loop^2 or its alpha-derivatives; order 1 is eq. (10) for loop 1."""
+        """rho_loop^2 or its alpha-derivatives; order 1 is eq. (9) for loop 1."""
         return rho_squared(*self.params, alpha, loop, order)
 
     @property

@@ -1,6 +1,6 @@
 """Singular poses of one segment (paper, section 3).
 
-Loop 1 (a1 a0 b0 c0 d0 d1) is singular where d(rho1^2)/d alpha = 0, eq. (10):
+Loop 1 (a1 a0 b0 c0 d0 d1) is singular where d(rho1^2)/d alpha = 0, eq. (9):
 
     d(rho1^2)/d alpha = A sin a + B cos a + C sin 2a + D cos 2a,
     A = -2 h2 (h1 + h3),  B = -2 h2 (l1 + l2),
@@ -17,8 +17,8 @@ Three routes, each checked against the others in the tests:
 * :func:`singularities` -- certified isolation on the exact rational inputs;
 * :func:`exact_singularities` -- closed forms by sympy where they exist.
 
-For h >= 0 there is always a loop-1 root in [-pi/2, 0] (eq. 10 is <= 0 at
-alpha = 0 and >= 0 at -pi/2), so alpha_sing <= pi/2. With l1, l2 > 0 eq. (10)
+For h >= 0 there is always a loop-1 root in [-pi/2, 0] (eq. 9 is <= 0 at
+alpha = 0 and >= 0 at -pi/2), so alpha_sing <= pi/2. With l1, l2 > 0 eq. (9)
 never vanishes identically (that needs h2 = 0, h1 = h3 = 0 and l1 l2 = 0).
 """
 
@@ -36,11 +36,11 @@ from tenstack import rootfinding
 from tenstack.segment import Segment, check_design, loop_coefficients, rho_squared_coefficients
 
 
-def eq10_coefficients(h1: Any, h2: Any, h3: Any, l1: Any, l2: Any, *,
+def singularity_coefficients(h1: Any, h2: Any, h3: Any, l1: Any, l2: Any, *,
                       loop: int = 1) -> tuple[Any, Any, Any, Any, Any]:
     """(k0, a1, b1, a2, b2) of d(rho_loop^2)/d alpha as a trigonometric polynomial.
 
-    For loop 1 this is eq. (10): k0 = 0, a1 = B, b1 = A, a2 = D, b2 = C.
+    For loop 1 this is eq. (9): k0 = 0, a1 = B, b1 = A, a2 = D, b2 = C.
     """
     return rootfinding.trig_derivative(*loop_coefficients(h1, h2, h3, l1, l2, loop=loop))
 
@@ -64,7 +64,7 @@ class Singularities:
 
 
 def _loop1_roots(segment: Segment) -> list[rootfinding.CircleRoot]:
-    coeffs = eq10_coefficients(*rootfinding.exact(segment.params), loop=1)
+    coeffs = singularity_coefficients(*rootfinding.exact(segment.params), loop=1)
     return rootfinding.circle_roots(coeffs)
 
 
@@ -103,10 +103,10 @@ _HALLEY_STEPS = 7
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _eq10_block(h1: NDArray[np.float64], h2: NDArray[np.float64], h3: NDArray[np.float64],
+def _singularity_block(h1: NDArray[np.float64], h2: NDArray[np.float64], h3: NDArray[np.float64],
                 l1: NDArray[np.float64], l2: NDArray[np.float64], s0: int, m: int,
                 A: NDArray[np.float64]) -> None:
-    """Quartic of eq. (10) for designs s0 .. s0+m-1 into the rows of A.
+    """Quartic of eq. (9) for designs s0 .. s0+m-1 into the rows of A.
 
     Rows 0-4: p's coefficients (sign chosen so that p(0) <= 0), 5: their error
     bound v, 6: t (0, Halley's start), 7: last step, 8: answer, 9-13: the
@@ -156,7 +156,7 @@ def _alpha_sing_kernel(h1: NDArray[np.float64], h2: NDArray[np.float64],
         A = np.empty((14, _BLOCK))
         B = np.empty((14, _BLOCK))
         idx = np.empty(_BLOCK, np.int64)
-        _eq10_block(h1, h2, h3, l1, l2, s0, m, A)
+        _singularity_block(h1, h2, h3, l1, l2, s0, m, A)
         rootfinding.halley_steps(A[0], A[1], A[2], A[3], A[4], A[6], A[7], m, _HALLEY_STEPS)
         _certify_block(A, m)
         nf = 0
@@ -188,7 +188,7 @@ def _alpha_sing_kernel(h1: NDArray[np.float64], h2: NDArray[np.float64],
             if r < 0.0:
                 _K, P, Q, R, S = _coefficients(h1[i], h2[i], h3[i], l1[i], l2[i])
                 size = h1[i] + h2[i] + h3[i] + l1[i] + l2[i]
-                # d(rho1^2)/d alpha, eq. (10)
+                # d(rho1^2)/d alpha, eq. (9)
                 r = rootfinding.smallest_root_fast(0.0, Q, -P, 2.0 * S, -2.0 * R, size * size)
                 if r < 0.0:
                     r = rootfinding.smallest_root_kernel(0.0, Q, -P, 2.0 * S, -2.0 * R,
@@ -248,7 +248,7 @@ class ExactAngle:
 def exact_singularities(segment: Segment, loop: int = 1) -> list[ExactAngle]:
     """Singular angles of one loop in closed form where sympy finds one.
 
-    The quartic of eq. (10) is factored over Q; a rational or quadratic factor
+    The quartic of eq. (9) is factored over Q; a rational or quadratic factor
     gives radicals, a higher-degree irreducible factor gives sympy's exact
     ``CRootOf``. Angles are 2 atan(t), plus pi when the quartic's degree drops.
     """
@@ -256,10 +256,10 @@ def exact_singularities(segment: Segment, loop: int = 1) -> list[ExactAngle]:
 
     t = sp.Symbol("t", real=True)
     params = [sp.Rational(v) for v in rootfinding.exact(segment.params)]
-    c = rootfinding.half_angle_quartic(*eq10_coefficients(*params, loop=loop))
+    c = rootfinding.half_angle_quartic(*singularity_coefficients(*params, loop=loop))
     poly = sp.Poly(sum(ci * t**i for i, ci in enumerate(c)), t)
     if poly.is_zero:
-        raise rootfinding.DegenerateError("eq. (10) vanishes identically")
+        raise rootfinding.DegenerateError("eq. (9) vanishes identically")
     angles: list[ExactAngle] = []
     for factor, mult in poly.factor_list()[1]:
         for root in sorted(set(sp.real_roots(factor)), key=lambda r: float(r)):
@@ -273,7 +273,7 @@ def exact_singularities(segment: Segment, loop: int = 1) -> list[ExactAngle]:
 def closed_form_alpha(h1: float, h2: float, h3: float, l1: float, l2: float) -> float | None:
     """alpha_sing in closed form for h1 = h3 = 0 (used by the optimal-set checks).
 
-    Eq. (10) factors as cos(a) (8 l1 l2 sin a - 2 h2 (l1 + l2)), so alpha_sing =
+    Eq. (9) factors as cos(a) (8 l1 l2 sin a - 2 h2 (l1 + l2)), so alpha_sing =
     asin(h2 (l1 + l2) / (4 l1 l2)) when that is <= 1, else pi/2. None otherwise.
     """
     if h1 != 0 or h3 != 0:

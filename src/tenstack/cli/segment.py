@@ -68,7 +68,7 @@ def singularities_cmd(
             if closed is not None:
                 row.append(closed[loop][i])
             rows.append(row)
-    table("Singular angles (eq. 10; loop 2 = -loop 1)", cols, rows)
+    table("Singular angles (eq. 9; loop 2 = -loop 1)", cols, rows)
     rad, degree = angle_cells(s.alpha_sing)
     typer.echo(f"alpha_sing = {rad} rad = {degree} deg")
 
@@ -77,14 +77,14 @@ def singularities_cmd(
 @with_springs
 @with_design
 def energy_cmd(json: JsonFlag = False, *, design_: Design, springs_: dict[str, Any]) -> None:
-    """Spring energy and stability of the home pose (section 4, eq. 9)."""
+    """Spring energy and stability of the home pose (section 4, eq. 11)."""
     report = energy_report(design_.segment, springs_for(design_, springs_))
     out = report.to_dict()
     if json:
         emit_json(out)
         return
     rows = [[k, f"{v:.15g}" if isinstance(v, float) else str(v)] for k, v in out.items()]
-    table("Energy and stability (eq. 9)", ["quantity", "value"], rows)
+    table("Energy and stability (eq. 11)", ["quantity", "value"], rows)
 
 
 @app.command("kinematics")

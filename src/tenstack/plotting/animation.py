@@ -4,7 +4,7 @@ Two animations, both in the one tenstack style (:mod:`tenstack.plotting.style`):
 
 * :func:`segment_animation` -- one segment sweeping its joint angle alpha
   between its singular limits -alpha_sing and +alpha_sing (section 3), with
-  the spring energy E(alpha) of eq. (9) drawn beside it and the current point
+  the spring energy E(alpha) of eq. (11) drawn beside it and the current point
   moving on the curve (section 4);
 * :func:`stack_animation` -- the stack following a command trajectory
   computed by :func:`tenstack.statics.trajectory` (cable tensions or cable
@@ -197,7 +197,7 @@ def segment_animation(segment: Segment, springs: Springs | None = None, *,
     """One segment sweeping alpha in [-alpha_sing, +alpha_sing] beside E(alpha).
 
     Left: the segment to scale (section 2, eqs. 2-5) with its home pose
-    ghosted. Right: E(alpha) of eq. (9) with the singular limits +-alpha_sing
+    ghosted. Right: E(alpha) of eq. (11) with the singular limits +-alpha_sing
     (section 3) dashed and the current point moving on the curve. ``reach``
     scales the amplitude (1 = up to the singular limits themselves).
     """

@@ -105,7 +105,7 @@ def draw_stack(ax: Axes, stack: Stack, alphas: Sequence[float] | FloatArray,
 def energy_curve(ax: Axes, segment: Segment, springs: Springs, samples: int = 801,
                  margin: float = 0.15, alpha_sing: float | None = None,
                  label: str | None = None) -> tuple[FloatArray, FloatArray]:
-    """E(alpha) (eq. 9) over [-(1+margin) a_s, (1+margin) a_s], singular limits dashed.
+    """E(alpha) (eq. 11) over [-(1+margin) a_s, (1+margin) a_s], singular limits dashed.
 
     Returns the sampled (alpha, E) so callers can mark points on the curve.
     """

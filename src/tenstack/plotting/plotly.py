@@ -185,7 +185,7 @@ def _stack_traces(stack: Stack, alphas: NDArray[np.float64], home: bool = False
 
 def energy_figure(segment: Segment, springs: Springs, alpha: float, alpha_sing: float,
                   samples: int = 401, margin: float = 0.15) -> go.Figure:
-    """E(alpha) of eq. (9), dashed singular limits +-alpha_sing, the current point.
+    """E(alpha) of eq. (11), dashed singular limits +-alpha_sing, the current point.
 
     The curve spans (1 + margin) alpha_sing each side (or reaches the current
     angle if that lies further out); the x axis is in degrees.
@@ -199,7 +199,7 @@ def energy_figure(segment: Segment, springs: Springs, alpha: float, alpha_sing: 
     pad = 0.05 * (hi - lo or 1.0)
     ds = math.degrees(alpha_sing)
     fig = go.Figure(layout=layout(
-        title={"text": "Spring energy E(α)  (eq. 9)"},
+        title={"text": "Spring energy E(α)  (eq. 11)"},
         xaxis={"title": {"text": "α [°]"}},
         yaxis={"title": {"text": "E"}, "range": [lo - pad, hi + pad]},
     ))
