@@ -128,3 +128,17 @@ def test_free_length_given_directly_or_by_ratio():
 def test_springs_validation(kwargs, word):
     with pytest.raises(ValueError, match=word):
         Springs(**kwargs)
+
+
+@pytest.mark.parametrize("h3", [1e-6, 1e-3, 0.05])
+def test_total_energy_of_a_tiny_travel_keeps_its_digits(h3):
+    # alpha_sing is tiny: the closed form 2aK + 2P sin a + R sin 2a cancels to a^3
+    seg, springs = Segment(0.0, 0.0, h3, 1.0, 1.0), Springs(1, 1, 0.0)
+    a = singularities(seg).alpha_sing
+    assert 0 < a < 0.1
+    assert total_energy(seg, springs, a) == pytest.approx(_reference_total(seg, springs, a),
+                                                          rel=1e-10)
+    from tenstack.kernels import total_energy as batch_total_energy
+
+    batch = batch_total_energy(*seg.params, alpha_sing=a, free_length_ratio=0.0)
+    assert float(batch) == pytest.approx(_reference_total(seg, springs, a), rel=1e-10)

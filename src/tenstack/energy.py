@@ -111,18 +111,36 @@ def energy(segment: Segment, springs: Springs, alpha: ArrayLike, order: int = 0,
     return total
 
 
-def closed_integral_rho_squared(K: float, P: float, R: float, a: float, sin_a: float,
+def closed_integral_rho_squared(home_sq: float, P: float, R: float, a: float, sin_a: float,
                                 sin_2a: float) -> float:
-    """int_{-a}^{a} (K + P cos + Q sin + R cos 2 + S sin 2) d alpha = 2aK + 2P sin a
-    + R sin 2a (the sine terms are odd). Plain scalar math, so numba can jit it;
-    the sines are passed in so a batch kernel can get them without libm calls."""
-    return 2 * a * K + 2 * P * sin_a + R * sin_2a
+    """int_{-a}^{a} rho^2 d alpha = 2aK + 2P sin a + R sin 2a (the sine terms are odd).
+
+    Written around alpha = 0 as 2a rho_home^2 + 2P (sin a - a) + R (sin 2a - 2a),
+    since K + P + R = rho_home^2: for small a the three terms of the first form
+    cancel to a^3 and lose every digit. sin x - x comes from its series where
+    |x| < 1/2. Plain scalar math, so numba can jit it; the sines are passed in
+    so a batch kernel can get them without libm calls.
+    """
+    total = 2.0 * a * home_sq
+    for coef, x, sin_x in ((2.0 * P, a, sin_a), (R, 2.0 * a, sin_2a)):
+        if abs(x) >= 0.5:
+            total += coef * (sin_x - x)
+            continue
+        x2 = x * x
+        term = -x * x2 / 6.0
+        series = term
+        for n in range(2, 11):  # x^21/21! < 1e-19 |x|^3 for |x| < 1/2
+            term *= -x2 / ((2 * n) * (2 * n + 1))
+            series += term
+        total += coef * series
+    return total
 
 
 def integral_rho_squared(segment: Segment, a: float, loop: int = 1) -> float:
     """int_{-a}^{a} rho_loop^2 d alpha, closed form (the sine terms are odd)."""
-    K, P, _Q, R, _S = loop_coefficients(*segment.params, loop=loop)
-    return float(closed_integral_rho_squared(K, P, R, a, math.sin(a), math.sin(2 * a)))
+    _K, P, _Q, R, _S = loop_coefficients(*segment.params, loop=loop)
+    home_sq = segment.home_length ** 2
+    return float(closed_integral_rho_squared(home_sq, P, R, a, math.sin(a), math.sin(2 * a)))
 
 
 def integral_rho(segment: Segment, a: float) -> float:
@@ -133,7 +151,7 @@ def integral_rho(segment: Segment, a: float) -> float:
 
     h = segment.params
     value, _err = integrate.quad(lambda x: float(rho(*h, x)), -a, a,
-                                 epsabs=0.0, epsrel=2e-14, limit=400)
+                                 epsabs=0.0, epsrel=1e-13, limit=400)
     return float(value)
 
 

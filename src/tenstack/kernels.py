@@ -38,7 +38,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from tenstack import rootfinding
-from tenstack.energy import PAPER_FREE_LENGTH_RATIO, closed_integral_rho_squared, integral_rho
+from tenstack.energy import PAPER_FREE_LENGTH_RATIO, Springs, closed_integral_rho_squared
+from tenstack.energy import total_energy as scalar_total_energy
 from tenstack.segment import Segment, check_design, home_length, rho_squared_coefficients
 
 FloatArray = NDArray[np.float64]
@@ -154,8 +155,8 @@ def _total_energy_kernel(h1: FloatArray, h2: FloatArray, h3: FloatArray, l1: Flo
         most = 0
         for j in range(m):
             i = s0 + j
-            l0[j] = free[i] * _home_length(h1[i], h2[i], h3[i], l1[i], l2[i]) if is_ratio \
-                else free[i]
+            home = _home_length(h1[i], h2[i], h3[i], l1[i], l2[i])
+            l0[j] = free[i] * home if is_ratio else free[i]
             ok = (h1[i] >= 0.0 and h2[i] >= 0.0 and h3[i] >= 0.0 and l1[i] > 0.0
                   and l2[i] > 0.0 and h1[i] + h2[i] + h3[i] + l1[i] + l2[i] < math.inf
                   and 0.0 <= a[i] <= _A_MAX and 0.0 <= k1[i] < math.inf
@@ -171,7 +172,7 @@ def _total_energy_kernel(h1: FloatArray, h2: FloatArray, h3: FloatArray, l1: Flo
             # sin a and sin 2a from t = tan(a/2): rational, no further libm call
             u = 1.0 + T * T
             sin_a = 2.0 * T / u
-            C[6, j] = _closed(K, P, R, a[i], sin_a, 2.0 * sin_a * (1.0 - T * T) / u)
+            C[6, j] = _closed(home * home, P, R, a[i], sin_a, 2.0 * sin_a * (1.0 - T * T) / u)
             if T > 0.0 and l0[j] != 0.0:
                 dist = _kink_distance(c0, c1, c2, c3, c4, T)
                 k = 1
@@ -243,13 +244,9 @@ def total_energy(h1: ArrayLike, h2: ArrayLike, h3: ArrayLike, l1: ArrayLike, l2:
         _validate(flat, is_ratio)
     for i in bad:  # valid but unsettled (never seen): QUADPACK decides
         seg = Segment(*(float(x[i]) for x in flat[:5]))
-        ai = float(flat[5][i])
         l0i = float(flat[8][i]) * (seg.home_length if is_ratio else 1.0)
-        k, p, _q, r_, _s = rho_squared_coefficients(*seg.params)
-        irho = integral_rho(seg, ai) if l0i != 0 else 0.0
-        out[i] = 0.5 * (flat[6][i] + flat[7][i]) * (
-            closed_integral_rho_squared(k, p, r_, ai, math.sin(ai), math.sin(2 * ai))
-            - 2 * l0i * irho + 2 * ai * l0i * l0i)
+        springs = Springs(float(flat[6][i]), float(flat[7][i]), free_length=l0i)
+        out[i] = scalar_total_energy(seg, springs, float(flat[5][i]))
     return out.reshape(shape)
 
 
