@@ -248,10 +248,9 @@ def test_invalid_commands_raise():
 def test_unreachable_lengths_fail_with_a_reason():
     eq = statics.equilibrium(Stack.regular(GOOD, 3), lengths=(1.5, 1.5))
     assert not eq.success and "cannot be reached" in eq.reason
-    assert "NaN" not in str(eq.to_dict()) or True
     import json
 
-    json.dumps(eq.to_dict(), allow_nan=False)
+    json.dumps(eq.to_dict(), allow_nan=False)  # a failed result is still valid JSON
 
 
 def test_compliance_matches_load_increments():
@@ -303,9 +302,8 @@ def test_workspace_is_the_tracked_stable_set():
             e = statics.equilibrium(stack, tensions=(ws.grid[0][i], ws.grid[1][j]))
             np.testing.assert_allclose(ws.alphas[i, j], e.alphas, atol=1e-9)
     # symmetric design: swapping the cables mirrors the tip
-    np.testing.assert_allclose(ws.tips[1, 0, 0], -ws.tips[0, 1, 0] if False else
-                               -statics.equilibrium(stack, tensions=(0, ws.grid[0][1])).tip[0],
-                               atol=1e-9)
+    mirror = statics.equilibrium(stack, tensions=(0, ws.grid[0][1]))
+    np.testing.assert_allclose(ws.tips[1, 0, :2], [-mirror.tip[0], mirror.tip[1]], atol=1e-9)
     home = float(cable_lengths(stack, [0, 0, 0])[0])
     # the right cable must pay out about what the left one reels in (L1 + L2 ~ const)
     wl = statics.workspace(stack, "length", (home - 0.4, home), (home + 0.45, home + 0.85),

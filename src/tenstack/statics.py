@@ -832,6 +832,7 @@ class _Tracker:
         s, h = 0.0, 1.0
         tried = -1.0
         fallbacks = 0
+        events = 0
         why = ""
         tan = prob.tangent(st, du, u0 + s * du)
         while s < 1.0:
@@ -895,6 +896,13 @@ class _Tracker:
                 self.failure = f"no equilibrium beyond s = {s_star:.9g}: {why}"
                 return st, s_star
             jump = float(np.abs(jumped.a - st.a).max())
+            events += 1
+            if jump < 1e-6 or events > 20:
+                # the descent lands where the tracking failed: no stable branch to
+                # follow (a degenerate command), do not creep on by s_tol steps
+                self.failure = (f"no stable equilibrium to follow beyond s = {s_star:.9g} "
+                                f"({'chattering' if events > 20 else 'degenerate'})")
+                return st, s_star
             self.snaps.append(SnapThrough(
                 step, s_star, tuple(float(v) for v in u0 + s_star * du),
                 tuple(float(v) for v in st.a), tuple(float(v) for v in jumped.a),
