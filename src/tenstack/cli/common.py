@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import importlib
 import inspect
 import math
 import typing
@@ -122,6 +123,20 @@ def springs_for(design: Design, overrides: dict[str, Any]) -> Springs:
     if overrides["free_length_ratio"] is not None:
         return Springs(k1, k2, free_length_ratio=overrides["free_length_ratio"])
     return Springs(k1, k2, base.free_length_ratio, base.free_length)
+
+
+def lazy_module(name: str) -> Any:
+    """A stand-in for module ``name`` that imports it on first attribute access.
+
+    Commands register at start-up; the heavy library modules they call are
+    only imported when one of them runs, so every command answers fast.
+    """
+
+    class _Lazy:
+        def __getattr__(self, attr: str) -> Any:
+            return getattr(importlib.import_module(name), attr)
+
+    return _Lazy()
 
 
 def emit_json(obj: Any) -> None:

@@ -12,16 +12,27 @@ import csv
 import io
 import math
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import numpy as np
 import typer
 
-from tenstack import statics
 from tenstack.cli import app
-from tenstack.cli.common import emit_json, springs_for, table, with_design, with_springs
+from tenstack.cli.common import (
+    emit_json,
+    lazy_module,
+    springs_for,
+    table,
+    with_design,
+    with_springs,
+)
 from tenstack.formats import Design, atomic_write
 from tenstack.stack import Stack, segment_names, stack_from_table
+
+if TYPE_CHECKING:
+    from tenstack import statics
+else:  # statics pulls in scipy (0.3 s): load it when a stack command runs, not at start-up
+    statics = lazy_module("tenstack.statics")
 
 stack_app = typer.Typer(
     name="stack",
