@@ -72,7 +72,7 @@ def test_tip_jacobian_and_hessian(seg, alphas):
 
 @given(seg_st, springs_st, st.floats(-1.2, 1.2))
 def test_one_segment_stack_is_the_segment_model(seg, springs, a):
-    """Pi' of a one-segment stack = E' of eq. (9) (energy(order=1)) plus tau rho'."""
+    """Pi' of a one-segment stack = E' of eq. (11) (energy(order=1)) plus tau rho'."""
     stack = Stack((seg,), (springs,))
     if min(float(rho(*seg.params, a, 1)), float(rho(*seg.params, a, 2))) < 0.05:
         return

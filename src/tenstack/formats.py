@@ -135,9 +135,35 @@ def dump_design(design: Design) -> str:
     else:
         lines.append(f"free_length_ratio = {k.free_length_ratio!r}")
     for table, values in design.extra.items():
-        lines += ["", f"[{table}]"]
-        lines += [f"{key} = {json.dumps(v)}" for key, v in values.items()]
+        lines += _toml_table(table, values)
     return "\n".join(lines) + "\n"
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)  # repr round-trips a float exactly and is valid TOML
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise TypeError(f"cannot write {type(value).__name__} to a design file")
+
+
+def _toml_table(name: str, values: Mapping[str, Any]) -> list[str]:
+    """``[name]`` with its keys, then every list of tables as ``[[name.key]]``."""
+    def is_tables(v: Any) -> bool:
+        return isinstance(v, list) and bool(v) and all(isinstance(x, Mapping) for x in v)
+
+    lines = ["", f"[{name}]"]
+    lines += [f"{k} = {_toml_value(v)}" for k, v in values.items() if not is_tables(v)]
+    for k, v in values.items():
+        if is_tables(v):
+            for item in v:
+                lines += ["", f"[[{name}.{k}]]"]
+                lines += [f"{kk} = {_toml_value(vv)}" for kk, vv in item.items()]
+    return lines
 
 
 def atomic_write(path: str | os.PathLike[str], data: str | bytes) -> Path:
@@ -153,6 +179,8 @@ def atomic_write(path: str | os.PathLike[str], data: str | bytes) -> Path:
         raise TypeError(f"atomic_write takes str or bytes, not {type(data).__name__}")
     fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
     try:
+        # mkstemp makes the file private (0600); give it the mode a plain open() would
+        os.fchmod(fd, p.stat().st_mode & 0o777 if p.exists() else 0o666 & ~_umask())
         with os.fdopen(fd, "wb") as f:
             f.write(payload)
         os.replace(tmp, p)
@@ -160,6 +188,12 @@ def atomic_write(path: str | os.PathLike[str], data: str | bytes) -> Path:
         Path(tmp).unlink(missing_ok=True)
         raise
     return p
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def to_json(obj: Any) -> str:

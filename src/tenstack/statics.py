@@ -9,7 +9,7 @@ chain of :mod:`tenstack.stack`.
 Model
 -----
 * Joint angles alpha = (alpha_A, alpha_B, ...), one per segment (eq. 1).
-* Spring energy E(alpha) = sum_i E_i(alpha_i), E_i of eq. (9) with each
+* Spring energy E(alpha) = sum_i E_i(alpha_i), E_i of eq. (11) with each
   segment's own k1, k2 and free length.
 * Cable lengths L_j(alpha) = sum_i rho_j^(i)(alpha_i), j = left (loop 1),
   right (loop 2); frictionless eyelets, so one tension per cable.
@@ -39,7 +39,7 @@ line a_j d_j),
     dPi/dalpha_i      = sum_j f_ij rho'_ij - F . dp/dalpha_i - 2 M,
     d2Pi/dalpha_i^2  += sum_j f_ij rho''_ij + k_ij rho'_ij^2,
 
-which is E' and E'' of eq. (9) (see :func:`tenstack.energy.energy`) plus the
+which is E' and E'' of eq. (11) (see :func:`tenstack.energy.energy`) plus the
 cable terms. The tip is a sum of phasors: p_tip = i sum_m c_m exp(i w_m.alpha)
 over the links h1, h2, h3 of every segment (c_m the link length, w_m the sum of
 the joint angles that turn it), so its Jacobian and Hessian are exact sums too.
@@ -395,7 +395,7 @@ class Equilibrium:
     ``tensions``: cable tensions (the input for tension control, the KKT
     multipliers for length control); ``lengths``: the cable lengths L(alpha);
     ``commanded``: the commanded lengths (length control) or None; ``slack``:
-    which cables carry no tension. ``energy`` is the spring energy E (eq. 9
+    which cables carry no tension. ``energy`` is the spring energy E (eq. 11
     summed over segments), ``potential`` the total potential Pi including the
     cable and load terms. ``residual`` is max |grad Pi| (KKT stationarity),
     ``min_eigenvalue`` that of the (reduced) Hessian. ``snaps`` lists the
