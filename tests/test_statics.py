@@ -323,3 +323,15 @@ def test_symmetric_pretension_is_indeterminate_in_length_control():
     assert np.abs(et.alphas).max() <= 1e-12
     el = statics.equilibrium(stack, lengths=et.lengths)
     assert np.abs(el.alphas).max() <= 1e-9 and statics.kkt_residual(stack, el) <= 1e-9
+
+
+def test_trajectory_through_three_snap_throughs_and_back():
+    # a latching design: the curvature fit met a singular Gauss-Newton system on this path
+    from tenstack.segment import Segment as _Segment
+
+    stack = Stack.regular(_Segment(0.6, 0.25, 0.7, 1.0, 0.5), 3, Springs(free_length_ratio=0.65))
+    up = np.linspace(0, 1.2, 200)
+    cmds = np.column_stack([np.concatenate([up, up[-2::-1]]), np.zeros(399)])
+    tr = statics.trajectory(stack, cmds, "tension")
+    assert len(tr.snaps) == 3 and tr.success
+    assert np.all(np.isfinite(tr.radius) | np.isinf(tr.radius))

@@ -1503,6 +1503,9 @@ def curvature(stack: Stack, alphas: ArrayLike) -> Curvature:
         J = np.concatenate([-d / dist[..., None], -np.ones((*dist.shape, 1))], axis=-1)
         jtj = np.einsum("bpi,bpj->bij", J, J)
         jtj[straight] = np.eye(3)
+        # Levenberg damping, tiny: J^T J is singular when the fit is degenerate
+        # (e.g. plate centres that coincide), where a plain Gauss-Newton solve fails
+        jtj += (1e-12 * np.trace(jtj, axis1=1, axis2=2) + 1e-300)[:, None, None] * np.eye(3)
         step = np.linalg.solve(jtj, -np.einsum("bpi,bp->bi", J, res)[..., None])[..., 0]
         step[straight] = 0.0
         c, r = c + step[:, :2], r + step[:, 2]
