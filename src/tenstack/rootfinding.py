@@ -441,29 +441,6 @@ def halley_steps(C0: np.ndarray, C1: np.ndarray, C2: np.ndarray, C3: np.ndarray,
 
 
 @_jit
-def _newton(c0: float, c1: float, c2: float, c3: float, c4: float,
-            lo: float, hi: float, flo: float) -> float:
-    """The root of p in the isolating bracket [lo, hi] (flo = p(lo)): Newton
-    from the midpoint, bisecting whenever a step would leave the bracket."""
-    x = 0.5 * (lo + hi)
-    for _ in range(200):
-        fx, dfx = _eval(c0, c1, c2, c3, c4, 0, x)
-        if fx == 0.0:
-            return x
-        if (fx < 0.0) == (flo < 0.0):
-            lo = x
-        else:
-            hi = x
-        xn = x - fx / dfx if dfx != 0.0 else lo - 1.0
-        if not lo < xn < hi:
-            xn = 0.5 * (lo + hi)
-        if abs(xn - x) <= 2.0 * _EPS * abs(x) or hi - lo <= 2.0 * _EPS * max(abs(lo), abs(hi)):
-            return xn
-        x = xn
-    return x
-
-
-@_jit
 def _nearest_left(c0: float, c1: float, c2: float, c3: float, c4: float, v: float,
                   limit: float, w: float) -> tuple[float, float, float]:
     """An isolating bracket of the largest root of p in (-limit, 0), p(0) < 0.
@@ -513,7 +490,7 @@ def smallest_root_fast(k0: float, a1: float, b1: float, a2: float, b2: float,
     lo, hi, flo = _nearest_left(c0, c1, c2, c3, c4, v, T_SEARCH, 2.0)
     if not lo < hi:
         return -1.0
-    t = _newton(c0, c1, c2, c3, c4, lo, hi, flo)
+    t = _refine(c0, c1, c2, c3, c4, 0, lo, hi, flo)
     if _bracket(c0, c1, c2, c3, c4, m0, m1, m2, m3, m4, v, t) < 0.0:
         return -1.0
     r = abs(t)
@@ -528,7 +505,7 @@ def smallest_root_fast(k0: float, a1: float, b1: float, a2: float, b2: float,
         return -1.0
     if lo == hi:
         return 2.0 * math.atan(r)
-    t = _newton(c0, -c1, c2, -c3, c4, lo, hi, flo)
+    t = _refine(c0, -c1, c2, -c3, c4, 0, lo, hi, flo)
     if _bracket(c0, -c1, c2, -c3, c4, m0, m1, m2, m3, m4, v, t) < 0.0:
         return -1.0
     return 2.0 * math.atan(min(r, abs(t)))

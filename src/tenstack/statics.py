@@ -298,22 +298,23 @@ def _alphas(m: StackModel, alphas: ArrayLike) -> FloatArray:
     return a
 
 
+def _cable_pair(values: ArrayLike, what: str, positive: bool) -> FloatArray:
+    """Two finite cable tensions (>= 0) or commanded lengths (> 0), validated."""
+    v = np.asarray(values, dtype=float).reshape(-1)
+    if v.shape != (2,) or not np.all(np.isfinite(v)):
+        raise ValueError(f"{what} must be two finite numbers, got {values!r}")
+    if np.any(v <= 0) if positive else np.any(v < 0):
+        rule = "> 0" if positive else ">= 0 (a cable cannot push)"
+        raise ValueError(f"cable {what} must be {rule}, got {v.tolist()}")
+    return v
+
+
 def _tensions(tensions: ArrayLike) -> FloatArray:
-    t = np.asarray(tensions, dtype=float).reshape(-1)
-    if t.shape != (2,) or not np.all(np.isfinite(t)):
-        raise ValueError(f"tensions must be two finite numbers, got {tensions!r}")
-    if np.any(t < 0):
-        raise ValueError(f"cable tensions must be >= 0 (a cable cannot push), got {t.tolist()}")
-    return t
+    return _cable_pair(tensions, "tensions", positive=False)
 
 
 def _lengths(lengths: ArrayLike) -> FloatArray:
-    c = np.asarray(lengths, dtype=float).reshape(-1)
-    if c.shape != (2,) or not np.all(np.isfinite(c)):
-        raise ValueError(f"cable lengths must be two finite numbers, got {lengths!r}")
-    if np.any(c <= 0):
-        raise ValueError(f"cable lengths must be > 0, got {c.tolist()}")
-    return c
+    return _cable_pair(lengths, "lengths", positive=True)
 
 
 def potential(stack: Stack, alphas: ArrayLike, tensions: ArrayLike = (0.0, 0.0),

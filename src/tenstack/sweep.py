@@ -330,28 +330,28 @@ def run_sweep(spec: SweepSpec, out: str | os.PathLike[str], *, resume: bool = Fa
         todo = todo[:max(0, int(max_chunks))]
     computed = 0
     computed_designs = 0
+
+    def wait(pending: Future[int] | None) -> None:
+        nonlocal finished, computed, computed_designs
+        if pending is None:
+            return
+        rows = pending.result()
+        finished += rows
+        computed += 1
+        computed_designs += rows
+        if progress is not None:
+            progress(finished, total)
+
     # one writer thread: chunk i is written while chunk i+1 is computed (the
     # kernels and pyarrow both release the GIL); at most one write is pending,
     # so at most two chunks are in memory here
     with ThreadPoolExecutor(max_workers=1, thread_name_prefix="tenstack-writer") as pool:
         pending: Future[int] | None = None
         for i, cols in (mapper or local_mapper)(spec, todo):
-            if pending is not None:
-                rows = pending.result()
-                finished += rows
-                computed += 1
-                computed_designs += rows
-                if progress is not None:
-                    progress(finished, total)
+            wait(pending)
             pending = pool.submit(write_chunk, path, i, cols)
             del cols
-        if pending is not None:
-            rows = pending.result()
-            finished += rows
-            computed += 1
-            computed_designs += rows
-            if progress is not None:
-                progress(finished, total)
+        wait(pending)
     return SweepResult(path, total, spec.chunk_count, computed, len(done),
                        time.perf_counter() - t0, computed_designs)
 

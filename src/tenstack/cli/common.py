@@ -26,6 +26,17 @@ F = TypeVar("F", bound=Callable[..., Any])
 console = Console(highlight=False, width=None if Console().is_terminal else 160)
 
 
+#: The design-space options of every command that searches or sweeps a space.
+PointsOpt = Annotated[int, typer.Option(help="points per axis of the paper's space")]
+AxisOpt = Annotated[list[str] | None, typer.Option(
+    "--axis", help="NAME=VALUE | NAME=LO:HI[:N] | NAME=(LO,HI)[:N]; replaces or adds an "
+    "axis (repeatable). Default: the paper's h1 [0,1], h2 [0,2], l1 (0,4.5), "
+    "lambda [1/20,1]")]
+LinkOpt = Annotated[list[str] | None, typer.Option(
+    "--link", help="TARGET=SOURCE or TARGET=FACTOR*SOURCE (repeatable; 'none' for no "
+    "links). Default: h3=h1, l2=lambda*l1")]
+
+
 def _opt(help_: str) -> Any:
     return typer.Option(help=help_, show_default=False)
 

@@ -12,7 +12,7 @@ import numpy as np
 import typer
 
 from tenstack.cli import app
-from tenstack.cli.common import console, emit_json, table
+from tenstack.cli.common import AxisOpt, LinkOpt, PointsOpt, console, emit_json, table
 from tenstack.cli.reproduce import progress_bar
 from tenstack.designspace import PAPER_LINKS, Axis, DesignSpace, Link, paper_space
 from tenstack.energy import Springs
@@ -101,14 +101,9 @@ def optimize_cmd(
                                            "--target alpha_sing) or pareto")] = "alpha_sing",
     method: Annotated[str, typer.Option(help="grid, de (differential evolution) or both")
                       ] = "grid",
-    points: Annotated[int, typer.Option(help="points per axis of the paper's space")] = 21,
-    axis: Annotated[list[str] | None, typer.Option(
-        "--axis", help="NAME=VALUE | NAME=LO:HI[:N] | NAME=(LO,HI)[:N]; replaces or adds an "
-        "axis (repeatable). Default: the paper's h1 [0,1], h2 [0,2], l1 (0,4.5), "
-        "lambda [1/20,1]")] = None,
-    link: Annotated[list[str] | None, typer.Option(
-        "--link", help="TARGET=SOURCE or TARGET=FACTOR*SOURCE (repeatable; 'none' for no "
-        "links). Default: h3=h1, l2=lambda*l1")] = None,
+    points: PointsOpt = 21,
+    axis: AxisOpt = None,
+    link: LinkOpt = None,
     target: Annotated[float | None, typer.Option(help="alpha_sing for --objective energy "
                                                  "(rad, or deg with --deg)")] = None,
     workspace_tol: Annotated[float, typer.Option(help="|alpha_sing - target| allowed (rad, "

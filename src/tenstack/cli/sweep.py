@@ -8,21 +8,16 @@ from typing import Annotated, Any
 import typer
 
 from tenstack.cli import app
-from tenstack.cli.common import emit_json, table
+from tenstack.cli.common import AxisOpt, LinkOpt, PointsOpt, emit_json, table
 
 
 @app.command("sweep")
 def sweep_cmd(
     out: Annotated[Path, typer.Option("--out", help="output directory: manifest.json, "
                                       "done.jsonl and one Parquet file per chunk")],
-    points: Annotated[int, typer.Option(help="points per axis of the paper's space")] = 21,
-    axis: Annotated[list[str] | None, typer.Option(
-        "--axis", help="NAME=VALUE | NAME=LO:HI[:N] | NAME=(LO,HI)[:N]; replaces or adds an "
-        "axis (repeatable). Default: the paper's h1 [0,1], h2 [0,2], l1 (0,4.5), "
-        "lambda [1/20,1]")] = None,
-    link: Annotated[list[str] | None, typer.Option(
-        "--link", help="TARGET=SOURCE or TARGET=FACTOR*SOURCE (repeatable; 'none' for no "
-        "links). Default: h3=h1, l2=lambda*l1")] = None,
+    points: PointsOpt = 21,
+    axis: AxisOpt = None,
+    link: LinkOpt = None,
     energy: Annotated[bool, typer.Option("--energy", help="also compute the total energy "
                                          "E_t (section 4)")] = False,
     k1: Annotated[float, typer.Option(help="stiffness of spring 1")] = 1.0,
