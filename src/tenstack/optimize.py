@@ -35,8 +35,8 @@ from scipy import optimize as sopt
 
 from tenstack import energy as _energy
 from tenstack.designspace import DesignSpace, chunk, chunk_count, designs_at
-from tenstack.segment import PARAMETERS
-from tenstack.singularity import alpha_sing
+from tenstack.segment import PARAMETERS, Segment
+from tenstack.singularity import alpha_sing, alpha_sing_certified
 
 FloatArray = NDArray[np.float64]
 Objective = Literal["alpha_sing", "energy", "pareto"]
@@ -293,6 +293,10 @@ def grid_search(space: DesignSpace, objective: str = "alpha_sing", *,
     first = int(order[0])
     best_row = {k: float(v[first]) for k, v in rows.items()}
     value = best if objective == "alpha_sing" else -best
+    if objective == "alpha_sing":
+        # the kernel is right to 1e-9; the optimum itself is reported to the last digit
+        top = int(np.argmax(scores))
+        value = alpha_sing_certified(Segment(*(float(rows[p][top]) for p in PARAMETERS)))
     if objective == "energy":
         best_row["alpha_sing"] = float(alpha_sing(*(best_row[p] for p in PARAMETERS)))
         best_row["total_energy"] = value
