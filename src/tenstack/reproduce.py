@@ -692,7 +692,8 @@ def report_markdown(results: dict[str, Any], figures: Sequence[str] = ()) -> str
         "Recomputed by `tenstack reproduce` from the paper's set-up; every verdict below is "
         "computed from the numbers. Angles in radians; k1 = k2 = "
         f"{r['config']['k']:g}, spring free length l0 = {r['config']['free_length_ratio']:g} "
-        "x home length (section 4).",
+        "x home length (section 4). Equations are numbered as in the LaTeX source "
+        "compiled: d(rho1^2)/d alpha is eq. (9), the energy eq. (11).",
         "",
         "## Verdicts of the claims",
         "",
