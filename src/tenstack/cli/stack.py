@@ -204,16 +204,28 @@ def _csv(header: list[str], rows: list[list[Any]]) -> str:
     return buf.getvalue()
 
 
+def _state_header(stack: Stack) -> list[str]:
+    """CSV columns of an equilibrium state, shared by trajectory and workspace files."""
+    return [*[f"alpha_{n}" for n in segment_names(stack.n)], "x", "y", "theta",
+            "tension_left", "tension_right", "length_left", "length_right", "energy", "radius"]
+
+
+def _state_cells(result: statics.Trajectory | statics.Workspace, at: Any) -> list[Any]:
+    """The state at index ``at`` (a step, or a grid cell) in the order of _state_header."""
+    return [*map(float, result.alphas[at]), *map(float, result.tips[at]),
+            *map(float, result.tensions[at]), *map(float, result.lengths[at]),
+            float(result.energy[at]), float(result.radius[at])]
+
+
+def _command_header(mode: str) -> list[str]:
+    c = "cmd_tension" if mode == "tension" else "cmd_length"
+    return [f"{c}_left", f"{c}_right"]
+
+
 def _trajectory_csv(stack: Stack, tr: statics.Trajectory) -> str:
-    names = segment_names(stack.n)
-    c = "cmd_tension" if tr.mode == "tension" else "cmd_length"
-    header = ["step", f"{c}_left", f"{c}_right", *[f"alpha_{n}" for n in names], "x", "y",
-              "theta", "tension_left", "tension_right", "length_left", "length_right",
-              "energy", "radius", "stable", "ok"]
-    rows = [[i, *map(float, tr.commands[i]), *map(float, tr.alphas[i]), *map(float, tr.tips[i]),
-             *map(float, tr.tensions[i]), *map(float, tr.lengths[i]), float(tr.energy[i]),
-             float(tr.radius[i]), int(tr.stable[i]), int(tr.ok[i])]
-            for i in range(len(tr.commands))]
+    header = ["step", *_command_header(tr.mode), *_state_header(stack), "stable", "ok"]
+    rows = [[i, *map(float, tr.commands[i]), *_state_cells(tr, i), int(tr.stable[i]),
+             int(tr.ok[i])] for i in range(len(tr.commands))]
     return _csv(header, rows)
 
 
@@ -280,21 +292,10 @@ def trajectory_cmd(
 
 
 def _workspace_csv(stack: Stack, ws: statics.Workspace) -> str:
-    names = segment_names(stack.n)
-    c = "cmd_tension" if ws.mode == "tension" else "cmd_length"
-    header = [f"{c}_left", f"{c}_right", *[f"alpha_{n}" for n in names], "x", "y", "theta",
-              "tension_left", "tension_right", "length_left", "length_right", "energy",
-              "radius", "stable"]
+    header = [*_command_header(ws.mode), *_state_header(stack), "stable"]
     g1, g2 = ws.grid
-    rows = []
-    for i in range(len(g1)):
-        for j in range(len(g2)):
-            if not ws.ok[i, j]:
-                continue
-            rows.append([float(g1[i]), float(g2[j]), *map(float, ws.alphas[i, j]),
-                         *map(float, ws.tips[i, j]), *map(float, ws.tensions[i, j]),
-                         *map(float, ws.lengths[i, j]), float(ws.energy[i, j]),
-                         float(ws.radius[i, j]), int(ws.stable[i, j])])
+    rows = [[float(g1[i]), float(g2[j]), *_state_cells(ws, (i, j)), int(ws.stable[i, j])]
+            for i in range(len(g1)) for j in range(len(g2)) if ws.ok[i, j]]
     return _csv(header, rows)
 
 
