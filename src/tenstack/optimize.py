@@ -35,6 +35,7 @@ from scipy import optimize as sopt
 
 from tenstack import energy as _energy
 from tenstack.designspace import DesignSpace, chunk, chunk_count, designs_at
+from tenstack.formats import json_ready
 from tenstack.segment import PARAMETERS, Segment
 from tenstack.singularity import alpha_sing, alpha_sing_certified
 
@@ -117,7 +118,7 @@ class GridResult:
         return {
             "success": self.success, "reason": self.reason, "objective": self.objective,
             "space": self.space.to_dict(), "evaluated": self.evaluated,
-            "best_value": _finite(self.best_value), "best": self.best,
+            "best_value": json_ready(self.best_value), "best": self.best,
             "tolerance": self.tolerance, "optimal_count": self.optimal_count,
             "ranges": {k: list(v) for k, v in self.ranges.items()},
             "optimal_truncated": self.optimal_truncated,
@@ -140,12 +141,8 @@ class GlobalResult:
 
     def to_dict(self) -> dict[str, Any]:
         return {"success": self.success, "reason": self.reason, "objective": self.objective,
-                "value": _finite(self.value), "best": self.best,
+                "value": json_ready(self.value), "best": self.best,
                 "evaluations": self.evaluations, "seed": self.seed}
-
-
-def _finite(x: float) -> float | None:
-    return float(x) if math.isfinite(x) else None
 
 
 # ----------------------------------------------------------------- scoring

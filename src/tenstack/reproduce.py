@@ -34,7 +34,7 @@ from scipy.integrate import IntegrationWarning
 from tenstack import __version__
 from tenstack.designspace import Axis, DesignSpace, paper_space
 from tenstack.energy import Springs, energy, energy_report
-from tenstack.formats import atomic_write, to_json
+from tenstack.formats import atomic_write, json_ready, to_json
 from tenstack.optimize import global_search, grid_search
 from tenstack.segment import PARAMETERS, Segment, points, rho, rho_squared
 from tenstack.singularity import alpha_sing, singularities
@@ -92,23 +92,6 @@ class Config:
 
 def _verdict(ok: bool, partly: bool = False) -> str:
     return "reproduced" if ok else ("partly" if partly else "differs")
-
-
-def _f(x: Any) -> Any:
-    """Floats for JSON (numpy scalars -> float; nan/inf -> None)."""
-    if isinstance(x, dict):
-        return {k: _f(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_f(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return [_f(v) for v in x.tolist()]
-    if isinstance(x, (np.floating, float)):
-        return float(x) if math.isfinite(float(x)) else None
-    if isinstance(x, np.integer):
-        return int(x)
-    if isinstance(x, np.bool_):
-        return bool(x)
-    return x
 
 
 class _Stages:
@@ -579,7 +562,7 @@ def compute(cfg: Config | None = None, progress: Progress | None = None) -> dict
             "paper_value": example["paper_loop1"], "computed": example["computed_loop1"],
             "verdict": example["verdict"], "note": "loop 1; loop 2 is its mirror image"}
     eqs = sorted([*eqs, eq10, eq12, eq13], key=lambda e: int(e["equation"].strip("()")))
-    return cast(dict[str, Any], _f({
+    return cast(dict[str, Any], json_ready({
         "tenstack": __version__, "config": asdict(cfg),
         "units": "lengths as given, angles in radians, k = 1",
         "equations": eqs, "singular_example": example, "energy_examples": examples,

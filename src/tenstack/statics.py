@@ -77,6 +77,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import optimize
 
+from tenstack.formats import json_ready
 from tenstack.segment import loop_coefficients, rho
 from tenstack.singularity import singularities
 from tenstack.stack import Stack, cable_lengths, plate_centres, segment_names
@@ -434,16 +435,16 @@ class Equilibrium:
             "tensions": _list(self.tensions),
             "lengths": _list(self.lengths),
             "tip": _list(self.tip),
-            "energy": _finite(self.energy),
+            "energy": json_ready(self.energy),
             "stable": bool(self.stable),
-            "potential": _finite(self.potential),
+            "potential": json_ready(self.potential),
             "success": bool(self.success),
             "reason": self.reason,
             "mode": self.mode,
             "tip_force": list(self.tip_force),
             "tip_moment": self.tip_moment,
-            "residual": _finite(self.residual),
-            "min_eigenvalue": _finite(self.min_eigenvalue),
+            "residual": json_ready(self.residual),
+            "min_eigenvalue": json_ready(self.min_eigenvalue),
             "slack": list(self.slack),
             "beyond_singularity": list(self.beyond_singularity),
             "snap_throughs": [s.to_dict() for s in self.snaps],
@@ -455,11 +456,7 @@ class Equilibrium:
 
 def _list(v: ArrayLike) -> list[float | None]:
     """JSON has no NaN: a missing value is null."""
-    return [_finite(float(x)) for x in np.asarray(v, dtype=float).reshape(-1)]
-
-
-def _finite(v: float) -> float | None:
-    return float(v) if math.isfinite(v) else None
+    return [json_ready(float(x)) for x in np.asarray(v, dtype=float).reshape(-1)]
 
 
 # --------------------------------------------------------------- the solvers

@@ -26,7 +26,7 @@ from tenstack.cli.common import (
     with_design,
     with_springs,
 )
-from tenstack.formats import Design, atomic_write
+from tenstack.formats import Design, atomic_write, json_ready
 from tenstack.stack import Stack, segment_names, stack_from_table
 
 if TYPE_CHECKING:
@@ -78,13 +78,9 @@ def _eq_dict(stack: Stack, eq: statics.Equilibrium) -> dict[str, Any]:
     out = eq.to_dict()
     if eq.success:
         c = statics.curvature(stack, eq.alphas)
-        out["radius"] = float(c.radius) if math.isfinite(float(c.radius)) else None
+        out["radius"] = json_ready(float(c.radius))
         out["curvature"] = float(c.curvature)
     return out
-
-
-def _num(v: float) -> float | None:
-    return float(v) if math.isfinite(v) else None
 
 
 def _fmt(v: float) -> str:
@@ -382,19 +378,16 @@ def load_cmd(
     comp = statics.compliance(stack, eq)
     crit = statics.critical_load(stack, tensions, lengths, direction, max_load)
 
-    def mat(a: np.ndarray) -> list[list[float | None]]:
-        return [[float(v) if math.isfinite(v) else None for v in row] for row in a]
-
     out: dict[str, Any] = {
         "equilibrium": _eq_dict(stack, eq),
-        "compliance": mat(comp.compliance), "stiffness": mat(comp.stiffness),
+        "compliance": json_ready(comp.compliance), "stiffness": json_ready(comp.stiffness),
         "compliance_rank": comp.rank, "compliance_success": comp.success,
         "critical_load": crit.load if crit.success else None,
         "critical_wrench": list(crit.wrench) if crit.success else None,
         "direction": list(crit.direction), "critical_success": crit.success,
         "critical_reason": crit.reason,
         "critical_alphas": [float(v) for v in crit.equilibrium.alphas],
-        "critical_min_eigenvalue": _num(crit.equilibrium.min_eigenvalue),
+        "critical_min_eigenvalue": json_ready(crit.equilibrium.min_eigenvalue),
         "after": _eq_dict(stack, crit.after) if crit.after is not None else None,
     }
     if json:
