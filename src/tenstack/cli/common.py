@@ -14,6 +14,7 @@ from typing import Annotated, Any, TypeVar
 import typer
 from rich.console import Console
 from rich.markup import escape
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from tenstack.energy import Springs
@@ -148,6 +149,14 @@ def lazy_module(name: str) -> Any:
             return getattr(importlib.import_module(name), attr)
 
     return _Lazy()
+
+
+def progress_bar(quiet: bool) -> Progress:
+    """A rich progress bar on stderr (hidden with --quiet or when not a terminal)."""
+    err = Console(stderr=True)
+    return Progress(TextColumn("{task.description:<14}"), BarColumn(), TextColumn(
+        "{task.percentage:>3.0f}%"), TimeElapsedColumn(), console=err, transient=True,
+        disable=quiet or not err.is_terminal)
 
 
 def emit_json(obj: Any) -> None:

@@ -12,8 +12,15 @@ import numpy as np
 import typer
 
 from tenstack.cli import app
-from tenstack.cli.common import AxisOpt, LinkOpt, PointsOpt, console, emit_json, table
-from tenstack.cli.reproduce import progress_bar
+from tenstack.cli.common import (
+    AxisOpt,
+    LinkOpt,
+    PointsOpt,
+    console,
+    emit_json,
+    progress_bar,
+    table,
+)
 from tenstack.designspace import PAPER_LINKS, Axis, DesignSpace, Link, paper_space
 from tenstack.energy import Springs
 from tenstack.formats import atomic_write

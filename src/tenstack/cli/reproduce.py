@@ -7,23 +7,13 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import typer
-from rich.console import Console
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from tenstack.cli import app
-from tenstack.cli.common import console, emit_json
+from tenstack.cli.common import console, emit_json, progress_bar
 
 #: Where ``tenstack reproduce`` writes when no --out is given (relative to the cwd).
 DEFAULT_OUT = Path("tenstack-results")
-
-
-def progress_bar(quiet: bool) -> Progress:
-    """A rich progress bar on stderr (hidden with --quiet or when not a terminal)."""
-    err = Console(stderr=True)
-    return Progress(TextColumn("{task.description:<14}"), BarColumn(), TextColumn(
-        "{task.percentage:>3.0f}%"), TimeElapsedColumn(), console=err, transient=True,
-        disable=quiet or not err.is_terminal)
 
 
 @app.command("reproduce")

@@ -8,7 +8,7 @@ from typing import Annotated, Any
 import typer
 
 from tenstack.cli import app
-from tenstack.cli.common import AxisOpt, LinkOpt, PointsOpt, emit_json, table
+from tenstack.cli.common import AxisOpt, LinkOpt, PointsOpt, emit_json, progress_bar, table
 
 
 @app.command("sweep")
@@ -45,7 +45,6 @@ def sweep_cmd(
     whether the sweep ran here, resumed, or on a Dask cluster.
     """
     from tenstack.cli.optimize import build_space
-    from tenstack.cli.reproduce import progress_bar
     from tenstack.distributed import check_scheduler_address, check_workers
     from tenstack.energy import Springs
     from tenstack.sweep import SweepSpec, run_sweep
