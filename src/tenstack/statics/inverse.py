@@ -1,0 +1,254 @@
+"""Commands from tip poses: Newton on the forward map of the statics (the inverse problems).
+
+The statics go forward: a command u (two cable tensions or two commanded
+cable lengths, with a tip load) gives an equilibrium and its tip pose p(u)
+(paper, sec. 6). Reach and follow (:mod:`~tenstack.statics.reach`,
+:mod:`~tenstack.statics.follow`) go the other way, p(u) = target. This module
+solves that on the forward map itself:
+
+* a *forward map* is the equilibrium a command leads to: from rest, exactly as
+  :func:`~tenstack.statics.equilibrium` reaches it (:class:`FromRest`), or from
+  the equilibrium of the previous command by continuation, a jump refused
+  (:class:`FromState`: the next row of a trajectory);
+* its Jacobian dp/du is exact, from the implicit function theorem at that
+  equilibrium: d alpha/du_j is the control mode's tangent for a unit change
+  of cable j (taut cables and active contacts included), dp = J_tip d alpha;
+* a damped Gauss-Newton (Levenberg-Marquardt) inside the commands' bounds
+  (tensions >= 0, lengths > 0) drives r(u) = p(u) - target to zero: Newton's
+  quadratic convergence where the target is reached, a nearest point of the
+  reachable set (a local minimum of |r|) where it is not.
+
+Every residual is measured on the forward map's own equilibrium, so a command
+said to reach its target does so when given to the forward map, whatever the
+statics model (contacts, slack cables, the spring law) holds. With a target
+orientation theta the residual has a third row ell (theta - theta_target),
+ell a length that makes an angle comparable with a distance.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from tenstack.model.stack import Stack
+from tenstack.statics.command import Command
+from tenstack.statics.continuation import Tracker
+from tenstack.statics.control import ControlMode, Mode, control_mode
+from tenstack.statics.equilibria import equilibrium, finish, state_of
+from tenstack.statics.model import FloatArray, StackModel, model
+from tenstack.statics.results import ContactEvent, Equilibrium
+
+#: Iterations of one :func:`solve_commands` (a reached target takes a handful).
+MAX_ITERATIONS = 40
+#: The fit stops once |r| is at most this fraction of the stack's size.
+GOAL_RTOL = 1e-13
+#: A step below this fraction of the command scale ends the fit (converged or stalled).
+STEP_RTOL = 1e-15
+#: Trial steps of one iteration (each halves the trust region) before the fit stops.
+MAX_TRIALS = 12
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What a forward map gave for a command: the equilibrium (None: no equilibrium
+    reached, or only by a jump the map refuses) and the contact events on the way."""
+
+    equilibrium: Equilibrium | None
+    events: tuple[ContactEvent, ...] = ()
+    why: str = ""
+
+
+@dataclass(frozen=True)
+class Problem:
+    """The stack, how its cables are driven and its tip load: what every forward map shares."""
+
+    stack: Stack
+    mode: Mode
+    tip_force: tuple[float, float] = (0.0, 0.0)
+    tip_moment: float = 0.0
+
+    @property
+    def control(self) -> ControlMode:
+        return control_mode(self.mode)
+
+    @property
+    def m(self) -> StackModel:
+        return model(self.stack)
+
+    def command(self, u: FloatArray) -> Command:
+        return Command(np.array(u, dtype=float), np.array(self.tip_force, dtype=float),
+                       float(self.tip_moment))
+
+
+class FromRest:
+    """u -> the equilibrium reached from rest, as :func:`~tenstack.statics.equilibrium`."""
+
+    def __init__(self, problem: Problem) -> None:
+        self.problem = problem
+
+    def __call__(self, u: FloatArray) -> Outcome:
+        p = self.problem
+        cables = {"tensions" if p.mode == "tension" else "lengths": tuple(map(float, u))}
+        eq = equilibrium(p.stack, **cables, tip_force=p.tip_force, tip_moment=p.tip_moment)
+        if not eq.success:
+            return Outcome(None, (), eq.reason)
+        return Outcome(eq)
+
+
+class FromState:
+    """u -> the equilibrium the stack reaches from ``start`` (at command ``u0``) when the
+    command moves straight to u; a snap-through or a failure on the way gives None
+    (a path is followed without jumps)."""
+
+    def __init__(self, problem: Problem, start: Equilibrium, u0: FloatArray) -> None:
+        self.problem = problem
+        self.start = start
+        self.u0 = np.array(u0, dtype=float)
+
+    def __call__(self, u: FloatArray) -> Outcome:
+        p, m = self.problem, self.problem.m
+        tracker = Tracker(m, p.control)
+        u1 = p.command(u)
+        res = tracker.follow(state_of(m, self.start), p.command(self.u0), u1, stop_at_snap=True)
+        if res.failure is not None:
+            return Outcome(None, (), res.failure.message)
+        if res.s_stop is not None or tracker.snaps:
+            return Outcome(None, (), "stability is lost on the way (a snap-through)")
+        return Outcome(finish(p.control, m, res.state, u1), tuple(tracker.events))
+
+
+def tip_jacobian(problem: Problem, eq: Equilibrium, u: FloatArray) -> FloatArray:
+    """d(x, y, theta)/du (3, 2) at equilibrium ``eq`` of command ``u`` (implicit function
+    theorem: the control mode's tangent for a unit change of each cable).
+
+    In length control a slack cable moves nothing while it stays slack; its
+    column is the one of shortening it from just taut (the motion it starts
+    as soon as it pulls), so Newton can bring it in.
+    """
+    m, control = problem.m, problem.control
+    st = state_of(m, eq)
+    jac = np.zeros((3, 2))
+    for j in (0, 1):
+        du = np.zeros(2)
+        at = np.array(u, dtype=float)
+        sign = 1.0
+        if problem.mode == "length" and j not in st.active:
+            at[j] = float(st.ev.lengths[j])  # just taut: the tangent of reeling it in
+            du[j], sign = -1.0, -1.0
+        else:
+            du[j] = 1.0
+        step = Command(du, np.zeros(2), 0.0)
+        dalpha = control.tangent(m, st, step, problem.command(at))
+        jac[:, j] = sign * (st.ev.jac @ dalpha)
+    return jac
+
+
+@dataclass(frozen=True)
+class Target:
+    """A tip target (x, y) or (x, y, theta); ``ell`` weighs theta in the residual."""
+
+    point: tuple[float, ...]
+    ell: float
+
+    @property
+    def has_theta(self) -> bool:
+        return len(self.point) == 3
+
+    def residual(self, tip: FloatArray) -> FloatArray:
+        r = [float(tip[0]) - self.point[0], float(tip[1]) - self.point[1]]
+        if self.has_theta:
+            r.append(self.ell * (float(tip[2]) - self.point[2]))
+        return np.array(r)
+
+    def rows(self, jac: FloatArray) -> FloatArray:
+        """The rows of d(residual)/du from d(x, y, theta)/du."""
+        if self.has_theta:
+            return np.vstack([jac[:2], self.ell * jac[2:3]])
+        return np.asarray(jac[:2])
+
+
+@dataclass(frozen=True)
+class Fit:
+    """The end of :func:`solve_commands`: command ``u`` and its equilibrium (None when
+    the start itself had none), the residual ``r`` and its norm ``error``, the
+    forward evaluations spent, and the contact events of the accepted forward run."""
+
+    u: FloatArray
+    equilibrium: Equilibrium | None
+    r: FloatArray
+    error: float
+    evaluations: int
+    events: tuple[ContactEvent, ...] = ()
+    why: str = ""
+
+
+def _box(u: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
+    return np.asarray(np.minimum(np.maximum(u, lo), hi))
+
+
+def solve_commands(problem: Problem, forward: FromRest | FromState, target: Target,
+                   u0: FloatArray, lo: Sequence[float], hi: Sequence[float],
+                   goal: float | None = None, first: Outcome | None = None) -> Fit:
+    """Levenberg-Marquardt on r(u) = p(forward(u)) - target within lo <= u <= hi.
+
+    Starts with pure Gauss-Newton steps (Newton where the residual is square);
+    a step is kept only if the forward map has an equilibrium there and |r|
+    decreases, otherwise the damping grows. Ends at |r| <= ``goal`` (default
+    :data:`GOAL_RTOL` x the stack's size), when steps vanish, or after
+    :data:`MAX_ITERATIONS`. ``first`` is the forward outcome at u0 when known.
+    """
+    m = problem.m
+    lo_a, hi_a = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+    goal = GOAL_RTOL * m.size if goal is None else goal
+    u = _box(np.asarray(u0, dtype=float), lo_a, hi_a)
+    out = forward(u) if first is None else first
+    evals = 0 if first is not None else 1
+    if out.equilibrium is None:
+        return Fit(u, None, np.full(len(target.point), math.nan), math.inf, evals, (), out.why)
+    eq = out.equilibrium
+    r = target.residual(eq.tip)
+    err = float(np.linalg.norm(r))
+    events = out.events
+    scale = float(max(np.abs(hi_a[np.isfinite(hi_a)]).max(initial=0.0), 1.0))
+    damping = 0.0
+    for _ in range(MAX_ITERATIONS):
+        if err <= goal:
+            break
+        J = target.rows(tip_jacobian(problem, eq, u))
+        base = u.copy()
+        if problem.mode == "length":
+            # a slack cable is moved from just taut (its Jacobian column's point)
+            slack = np.array([j not in eq.active for j in (0, 1)])
+            base = np.where(slack, np.minimum(base, eq.lengths), base)
+        g = J.T @ r
+        JTJ = J.T @ J
+        d = np.diag(JTJ).copy()
+        d = np.where(d > 0, d, 1e-12 * (float(d.max(initial=0.0)) + 1e-300))
+        accepted = False
+        for _trial in range(MAX_TRIALS):
+            try:
+                step = np.linalg.lstsq(JTJ + damping * np.diag(d), -g, rcond=None)[0]
+            except np.linalg.LinAlgError:
+                break
+            if not np.all(np.isfinite(step)):
+                break
+            trial = _box(base + step, lo_a, hi_a)
+            if float(np.abs(trial - u).max()) <= STEP_RTOL * scale:
+                break
+            new = forward(trial)
+            evals += 1
+            if new.equilibrium is not None:
+                r_new = target.residual(new.equilibrium.tip)
+                e_new = float(np.linalg.norm(r_new))
+                if e_new < err:
+                    u, eq, r, err, events = trial, new.equilibrium, r_new, e_new, new.events
+                    damping = 0.0 if damping <= 1e-6 else damping / 4.0
+                    accepted = True
+                    break
+            damping = 1e-6 if damping == 0.0 else damping * 4.0
+        if not accepted:
+            break
+    return Fit(u, eq, r, err, evals, events)
