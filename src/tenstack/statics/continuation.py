@@ -296,7 +296,7 @@ class Tracker:
         # leave the fold along the tangent (which turns into the soft mode there)
         tn = float(np.linalg.norm(w.tan))
         kick = FOLD_KICK * w.tan / tn if tn > 0 and math.isfinite(tn) else 0.0 * w.tan
-        if not feasible_here(self.m, w.st.a + kick):
+        if not feasible_here(self.m, w.st.a + kick, w.st.contacts):
             kick = 0.0 * kick  # a kick into a body: fall from the pose itself
         jumped = self.mode.relax(self.m, w.st.a + kick, u, hint=w.tan, lam0=w.st.lam,
                                  cons=w.st.contacts)

@@ -23,6 +23,7 @@ from tenstack.statics.contacts import (
     ACTIVATE_RTOL,
     Constraint,
     ConstraintEval,
+    Stop,
     Touch,
     evaluate_constraints,
     stops_crossed,
@@ -275,13 +276,19 @@ def _unreachable(res: optimize.OptimizeResult) -> Failure:
 
 # ------------------------------------------------------------------ contacts
 
-def feasible_here(m: StackModel, a: FloatArray) -> bool:
+def feasible_here(m: StackModel, a: FloatArray, held: tuple[Constraint, ...] = ()) -> bool:
     """No stop crossed and no gap between bodies of different segments below c (to the
-    activation tolerance): a solve that ignored contacts may keep its result."""
+    activation tolerance): a solve that ignored contacts may keep its result. The
+    ``held`` contacts are not checked (a descent keeps them and restores them)."""
     tol = ACTIVATE_RTOL * m.size
-    if float(np.max(np.abs(a) - m.stops)) > tol:
+    over = np.abs(a) - m.stops
+    for c in held:
+        if isinstance(c, Stop):
+            over[c.segment] = -np.inf
+    if float(np.max(over)) > tol:
         return False
-    return smallest_gap(m.checks, a) >= m.clearance - tol
+    skip = np.array(sorted({c.feature.pair for c in held if isinstance(c, Touch)}), np.int64)
+    return smallest_gap(m.checks, a, skip) >= m.clearance - tol
 
 
 def newton_contact(m: StackModel, a: FloatArray, lam: FloatArray, active: tuple[int, ...],
