@@ -217,10 +217,16 @@ def test_snap_through_is_found_and_located():
     for s in up.snaps:
         assert s.kind == "snap-through"
         tau = np.array(s.command[:2])
+        # the branch before is free of contact: its smooth Hessian is the reduced one
+        assert statics.feasibility(m, np.array(s.alphas_before)).min_clearance > 0
         w_before = np.linalg.eigvalsh(statics.potential(stack, s.alphas_before, tau)[2])[0]
-        # the snap lands in contact (a segment at its stop or a plate on another):
-        # the rows after it are stable on the contacts' tangent space
-        assert w_before < 1e-3  # the tracked branch ends at a fold
+        # the snap lands in contact (a segment at its stop or a plate on another), on a
+        # strict minimum of the contacts' tangent space: released there under the fold
+        # command the mechanism stays (its smooth Hessian need not be positive there)
+        landed = statics.equilibrium(stack, tensions=tau, start=s.alphas_after)
+        assert landed.stable and landed.contacts and landed.feasible
+        np.testing.assert_allclose(landed.alphas, s.alphas_after, atol=1e-9)
+        assert w_before < 1e-3 < landed.min_eigenvalue  # the tracked branch ends at a fold
         assert up.stable[s.step] and up.feasible[s.step]
         assert np.abs(np.array(s.alphas_after) - s.alphas_before).max() > 0.05
     # each snap carries one segment past its singular angle
@@ -358,7 +364,14 @@ def test_trajectory_through_three_snap_throughs_and_back():
     up = np.linspace(0, 1.2, 200)
     cmds = np.column_stack([np.concatenate([up, up[-2::-1]]), np.zeros(399)])
     tr = statics.trajectory(stack, cmds, "tension")
-    assert len(tr.snaps) == 3 and tr.success
+    # three snaps on the way up; on the way back (it latches) the curled stack's free
+    # branch ends at a fold and A's plate drops 0.014 rad onto C's: a fourth snap,
+    # into contact (a descent once made that jump at a halved step, unrecorded)
+    assert len(tr.snaps) == 4 and tr.success
+    last = tr.snaps[-1]
+    assert last.step > 199 and 1e-3 < np.abs(np.subtract(last.alphas_after,
+                                                         last.alphas_before)).max() < 0.02
+    assert any(e.step == last.step and e.s == last.s and e.kind == "onset" for e in tr.events)
     assert np.all(np.isfinite(tr.radius) | np.isinf(tr.radius))
 
 
