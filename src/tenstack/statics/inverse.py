@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -47,6 +47,8 @@ MAX_ITERATIONS = 40
 GOAL_RTOL = 1e-13
 #: A step below this fraction of the command scale ends the fit (converged or stalled).
 STEP_RTOL = 1e-15
+#: Forward evaluations of one fit at most (a command beyond reach is costly to refuse).
+MAX_EVALUATIONS = 40
 #: Trial steps of one iteration (each halves the trust region) before the fit stops.
 MAX_TRIALS = 12
 
@@ -97,6 +99,10 @@ class FromRest:
             return Outcome(None, (), eq.reason)
         return Outcome(eq)
 
+    def anchored(self, eq: Equilibrium, u: FloatArray) -> FromRest:
+        """The same map (every command starts from rest)."""
+        return self
+
 
 class FromState:
     """u -> the equilibrium the stack reaches from ``start`` (at command ``u0``) when the
@@ -119,30 +125,34 @@ class FromState:
             return Outcome(None, (), "stability is lost on the way (a snap-through)")
         return Outcome(finish(p.control, m, res.state, u1), tuple(tracker.events))
 
+    def anchored(self, eq: Equilibrium, u: FloatArray) -> FromState:
+        """The map continued from an accepted equilibrium ``eq`` of command ``u``: each
+        step of a fit is a short continuation from the last (warm, and no jump)."""
+        return FromState(self.problem, eq, u)
+
 
 def tip_jacobian(problem: Problem, eq: Equilibrium, u: FloatArray) -> FloatArray:
     """d(x, y, theta)/du (3, 2) at equilibrium ``eq`` of command ``u`` (implicit function
     theorem: the control mode's tangent for a unit change of each cable).
 
-    In length control a slack cable moves nothing while it stays slack; its
-    column is the one of shortening it from just taut (the motion it starts
-    as soon as it pulls), so Newton can bring it in.
+    In length control the Jacobian is the one with both cables taut, a slack
+    cable commanded at its present length: with one cable slack the tip moves
+    on a curve (one taut length sets the pose), so a target off that curve is
+    reached with both taut, and a slack cable's command (moving nothing) must
+    first come down to its length (:func:`solve_commands` steps from there).
     """
     m, control = problem.m, problem.control
     st = state_of(m, eq)
+    at = np.array(u, dtype=float)
+    if problem.mode == "length":
+        st = replace(st, active=(0, 1))
+        at = np.minimum(at, st.ev.lengths)
     jac = np.zeros((3, 2))
     for j in (0, 1):
         du = np.zeros(2)
-        at = np.array(u, dtype=float)
-        sign = 1.0
-        if problem.mode == "length" and j not in st.active:
-            at[j] = float(st.ev.lengths[j])  # just taut: the tangent of reeling it in
-            du[j], sign = -1.0, -1.0
-        else:
-            du[j] = 1.0
-        step = Command(du, np.zeros(2), 0.0)
-        dalpha = control.tangent(m, st, step, problem.command(at))
-        jac[:, j] = sign * (st.ev.jac @ dalpha)
+        du[j] = 1.0
+        dalpha = control.tangent(m, st, Command(du, np.zeros(2), 0.0), problem.command(at))
+        jac[:, j] = st.ev.jac @ dalpha
     return jac
 
 
@@ -191,14 +201,18 @@ def _box(u: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
 
 def solve_commands(problem: Problem, forward: FromRest | FromState, target: Target,
                    u0: FloatArray, lo: Sequence[float], hi: Sequence[float],
-                   goal: float | None = None, first: Outcome | None = None) -> Fit:
+                   goal: float | None = None, first: Outcome | None = None,
+                   iterations: int = MAX_ITERATIONS,
+                   evaluations: int = MAX_EVALUATIONS) -> Fit:
     """Levenberg-Marquardt on r(u) = p(forward(u)) - target within lo <= u <= hi.
 
     Starts with pure Gauss-Newton steps (Newton where the residual is square);
     a step is kept only if the forward map has an equilibrium there and |r|
     decreases, otherwise the damping grows. Ends at |r| <= ``goal`` (default
     :data:`GOAL_RTOL` x the stack's size), when steps vanish, or after
-    :data:`MAX_ITERATIONS`. ``first`` is the forward outcome at u0 when known.
+    ``iterations`` (or ``evaluations`` of the forward map). ``first`` is the
+    forward outcome at u0 when known. A map that continues from its last
+    equilibrium (:class:`FromState`) is re-anchored at every accepted step.
     """
     m = problem.m
     lo_a, hi_a = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
@@ -214,7 +228,7 @@ def solve_commands(problem: Problem, forward: FromRest | FromState, target: Targ
     events = out.events
     scale = float(max(np.abs(hi_a[np.isfinite(hi_a)]).max(initial=0.0), 1.0))
     damping = 0.0
-    for _ in range(MAX_ITERATIONS):
+    for _ in range(iterations):
         if err <= goal:
             break
         J = target.rows(tip_jacobian(problem, eq, u))
@@ -229,6 +243,8 @@ def solve_commands(problem: Problem, forward: FromRest | FromState, target: Targ
         d = np.where(d > 0, d, 1e-12 * (float(d.max(initial=0.0)) + 1e-300))
         accepted = False
         for _trial in range(MAX_TRIALS):
+            if evals >= evaluations:
+                break
             try:
                 step = np.linalg.lstsq(JTJ + damping * np.diag(d), -g, rcond=None)[0]
             except np.linalg.LinAlgError:
@@ -245,6 +261,7 @@ def solve_commands(problem: Problem, forward: FromRest | FromState, target: Targ
                 e_new = float(np.linalg.norm(r_new))
                 if e_new < err:
                     u, eq, r, err, events = trial, new.equilibrium, r_new, e_new, new.events
+                    forward = forward.anchored(eq, u)
                     damping = 0.0 if damping <= 1e-6 else damping / 4.0
                     accepted = True
                     break

@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -42,30 +42,48 @@ from tenstack.model.segment import rho
 from tenstack.model.stack import Stack
 from tenstack.statics.control import Mode, control_mode
 from tenstack.statics.equilibria import SAME_POSE
-from tenstack.statics.inverse import Fit, FromRest, Problem, Target, solve_commands
+from tenstack.statics.inverse import (
+    Fit,
+    FromRest,
+    FromState,
+    Outcome,
+    Problem,
+    Target,
+    solve_commands,
+)
 from tenstack.statics.model import FloatArray, load_vector, model
 from tenstack.statics.results import Equilibrium
+from tenstack.statics.workspace import workspace
 
 #: A target is reached when the from-rest tip lies within this fraction of the stack's size.
 REACH_RTOL = 1e-10
 #: Default largest tension of the grid and of the search, in units of k_max x the stack's
-#: home cable length: the tip is then within about 1 % of where infinite tension takes it.
-TENSION_SPAN = 10.0
+#: home cable length (the search goes to 4 x this: beyond, a target is called unreachable).
+TENSION_SPAN = 3.0
 #: Grid points per command axis by default.
-GRID_POINTS = 24
+GRID_POINTS = 16
 #: Neighbouring grid equilibria further apart than this [rad] straddle a jump.
 GRID_JUMP = 0.25
-#: Nearest grid points tried as seeds besides the triangles holding the target.
-NEAREST_SEEDS = 4
 #: Two commands closer than this fraction of the command scale are the same seed.
 SAME_COMMAND = 1e-9
+#: The shortest commanded length searched, as a fraction of the longest.
+MIN_LENGTH = 1e-3
+#: Seeds fitted at most per target (the triangles holding it first, then the nearest
+#: grid points) ...
+MAX_SEEDS = 4
+#: ... of at most this many tried (a seed that cannot be reached from rest is skipped).
+MAX_ATTEMPTS = 10
+#: Newton steps (and forward evaluations) on the from-rest map after the continued fit.
+POLISH_ITERATIONS = 8
+#: The polish stops within this fraction of the reach tolerance.
+POLISH_GOAL = 1e-2
 
 
 @dataclass(frozen=True)
 class ReachGrid:
-    """The forward map from rest sampled on a command grid (:func:`reach_grid`).
+    """The forward map sampled on a command grid (:func:`reach_grid`): seeds for Newton.
 
-    ``commands`` (N1, N2, 2); ``tips`` (N1, N2, 3) and ``alphas`` (N1, N2, n)
+    ``commands`` (N1, N2, 2); ``tips`` (N1, N2, 3) and ``alphas`` (N1, N2, n),
     NaN where no equilibrium was reached; ``usable`` marks the stable, feasible
     ones. ``lo``/``hi`` bound the commands of every search (the grid's box,
     except that tensions are searched up to 4 x the grid's largest).
@@ -76,9 +94,10 @@ class ReachGrid:
     tips: FloatArray
     alphas: FloatArray
     usable: NDArray[np.bool_]
-    equilibria: tuple[tuple[Equilibrium | None, ...], ...]
     lo: tuple[float, float]
     hi: tuple[float, float]
+    tensions: FloatArray
+    max_tension: float
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -110,45 +129,39 @@ def default_max_tension(stack: Stack) -> float:
 def reach_grid(stack: Stack, mode: Mode = "tension", tip_force: ArrayLike = (0.0, 0.0),
                tip_moment: float = 0.0, points: int = GRID_POINTS,
                max_tension: float | None = None) -> ReachGrid:
-    """The from-rest forward map on a ``points`` x ``points`` command grid.
+    """The forward map on a ``points`` x ``points`` command grid, driven quasi-statically
+    as :func:`~tenstack.statics.workspace` drives it (fast: one continuation per row).
 
-    Tension control: tau_j = max_tension (i / (N - 1))^2 (denser near 0);
-    length control: the commanded lengths uniform over :func:`length_range`.
+    The grid is one of tensions tau_j in [0, max_tension]; in length control its
+    commands are the cable lengths of those equilibria, and the search runs over
+    :func:`length_range` (the shortest kept > 0). The grid only seeds the search:
+    every answer is checked from rest.
     """
     if isinstance(points, bool) or not isinstance(points, int) or not 2 <= points <= 1000:
         raise ValueError(f"grid points must be a whole number in [2, 1000], got {points!r}")
     control = control_mode(mode)
     load = load_vector(tip_force, tip_moment)
     problem = Problem(stack, control.name, (float(load[0]), float(load[1])), float(load[2]))
-    m = model(stack)
-    s = np.linspace(0.0, 1.0, points)
+    top = default_max_tension(stack) if max_tension is None else float(max_tension)
+    if not (math.isfinite(top) and top > 0):
+        raise ValueError(f"max tension must be finite and > 0, got {max_tension!r}")
+    # one tension workspace seeds both modes: a tension equilibrium is a length one
+    # with the commanded lengths its cable lengths (same KKT point, the tensions its
+    # multipliers), and length control is driven from it without the stalls that a
+    # grid of lengths mostly runs into
+    ws = workspace(stack, "tension", (0.0, top), (0.0, top), (points, points), tip_force,
+                   tip_moment)
+    usable = ws.stable & ws.feasible
     if control.name == "tension":
-        top = default_max_tension(stack) if max_tension is None else float(max_tension)
-        if not (math.isfinite(top) and top > 0):
-            raise ValueError(f"max tension must be finite and > 0, got {max_tension!r}")
-        axes = (top * s**2, top * s**2)
+        cmds = np.stack(np.meshgrid(*ws.grid, indexing="ij"), axis=-1)
         lo, hi = (0.0, 0.0), (4.0 * top, 4.0 * top)
     else:
+        cmds = ws.lengths
         lmin, lmax = length_range(stack)
-        axes = (lmin[0] + (lmax[0] - lmin[0]) * s, lmin[1] + (lmax[1] - lmin[1]) * s)
-        lo = (float(lmin[0]), float(lmin[1]))
-        hi = (float(lmax[0]), float(lmax[1]))
-    forward = FromRest(problem)
-    cmds = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
-    tips = np.full((points, points, 3), np.nan)
-    alphas = np.full((points, points, m.n), np.nan)
-    usable = np.zeros((points, points), bool)
-    eqs: list[tuple[Equilibrium | None, ...]] = []
-    for i in range(points):
-        row: list[Equilibrium | None] = []
-        for j in range(points):
-            eq = forward(cmds[i, j]).equilibrium
-            row.append(eq)
-            if eq is not None:
-                tips[i, j], alphas[i, j] = eq.tip, eq.alphas
-                usable[i, j] = eq.stable and eq.feasible
-        eqs.append(tuple(row))
-    return ReachGrid(problem, cmds, tips, alphas, usable, tuple(eqs), lo, hi)
+        lmin = np.maximum(lmin, MIN_LENGTH * lmax)
+        lo, hi = (float(lmin[0]), float(lmin[1])), (float(lmax[0]), float(lmax[1]))
+    taus = np.stack(np.meshgrid(*ws.grid, indexing="ij"), axis=-1)
+    return ReachGrid(problem, cmds, ws.tips, ws.alphas, usable, lo, hi, taus, top)
 
 
 @dataclass(frozen=True)
@@ -172,7 +185,7 @@ class ReachSolution:
 
     def to_dict(self) -> dict[str, Any]:
         eq = self.equilibrium
-        return json_ready({
+        out: dict[str, Any] = json_ready({
             "reached": self.reached, "commands": list(self.commands), "mode": eq.mode,
             "alphas": eq.alphas, "tip": eq.tip, "tensions": eq.tensions,
             "lengths": eq.lengths, "margin": eq.min_eigenvalue, "stable": eq.stable,
@@ -180,6 +193,7 @@ class ReachSolution:
             "theta_error": self.theta_error, "min_clearance": eq.min_clearance,
             "contacts": [c.to_dict() for c in eq.contacts],
             "snap_throughs": len(eq.snaps)})
+        return out
 
 
 @dataclass(frozen=True)
@@ -227,12 +241,12 @@ def _target(stack: Stack, target: ArrayLike) -> Target:
     return Target(tuple(float(v) for v in t), ell if ell > 0 else model(stack).size)
 
 
-def _seeds(grid: ReachGrid, target: Target) -> list[FloatArray]:
-    """Commands to start Newton from: grid triangles whose tip image holds the target
-    (barycentric interpolation), then the nearest usable grid points."""
+def _seeds(grid: ReachGrid, target: Target) -> list[tuple[FloatArray, FloatArray]]:
+    """(command, tension) pairs to start Newton from: grid triangles whose tip image holds
+    the target (barycentric interpolation), then the nearest usable grid points."""
     p = np.array(target.point[:2])
     n1, n2 = grid.shape
-    seeds: list[FloatArray] = []
+    seeds: list[tuple[FloatArray, FloatArray]] = []
     for i in range(n1 - 1):
         for j in range(n2 - 1):
             for tri in (((i, j), (i + 1, j), (i + 1, j + 1)), ((i, j), (i + 1, j + 1), (i, j + 1))):
@@ -249,12 +263,15 @@ def _seeds(grid: ReachGrid, target: Target) -> list[FloatArray]:
                     continue
                 if w.min() >= -1e-9 and w.sum() <= 1 + 1e-9:
                     U = [grid.commands[v] for v in tri]
-                    seeds.append(U[0] + w[0] * (U[1] - U[0]) + w[1] * (U[2] - U[0]))
+                    T = [grid.tensions[v] for v in tri]
+                    seeds.append((U[0] + w[0] * (U[1] - U[0]) + w[1] * (U[2] - U[0]),
+                                  T[0] + w[0] * (T[1] - T[0]) + w[1] * (T[2] - T[0])))
     ok = np.argwhere(grid.usable)
     if len(ok):
         d = np.array([target.residual(grid.tips[tuple(v)]) for v in ok])
         order = np.lexsort((ok[:, 1], ok[:, 0], np.linalg.norm(d, axis=1)))
-        seeds += [grid.commands[tuple(ok[k])] for k in order[:NEAREST_SEEDS]]
+        seeds += [(grid.commands[tuple(ok[k])], grid.tensions[tuple(ok[k])])
+                  for k in order[:MAX_ATTEMPTS]]
     return seeds
 
 
@@ -283,13 +300,17 @@ def reach(stack: Stack, target: ArrayLike, mode: Mode = "tension",
     scale = max(float(np.max(np.abs(grid.hi))), 1.0)
     fits: list[Fit] = []
     tried: list[FloatArray] = []
-    for u0 in _seeds(grid, t):
+    for u0, tau0 in _seeds(grid, t):
+        if len(fits) >= MAX_SEEDS or len(tried) >= MAX_ATTEMPTS:
+            break
         if any(float(np.abs(u0 - v).max()) <= SAME_COMMAND * scale for v in tried):
             continue
         tried.append(u0)
         if any(_covers(f, u0, scale) for f in fits if f.error <= tol):
             continue
-        fits.append(solve_commands(problem, forward, t, u0, grid.lo, grid.hi))
+        fit = _fit(problem, t, u0, tau0, grid, forward)
+        if fit is not None:
+            fits.append(fit)
     sols = _solutions(t, fits, tol)
     reached = [s for s in sols if s.reached]
     if reached:
@@ -305,6 +326,61 @@ def reach(stack: Stack, target: ArrayLike, mode: Mode = "tension",
     return Reach(t.point, problem.mode, False, near, (), near.distance, tol,
                  f"unreachable: the nearest reachable point found is {near.distance:.6g} away",
                  t.ell)
+
+
+def _local(problem: Problem, t: Target, u0: FloatArray, lo: Sequence[float],
+           hi: Sequence[float]) -> tuple[Outcome, Fit] | None:
+    """Newton continued from the from-rest equilibrium of ``u0`` (short continuations,
+    cheap): the seed's outcome and the fit, None if ``u0`` has no equilibrium."""
+    first = FromRest(problem)(u0)
+    if first.equilibrium is None:
+        return None
+    local = FromState(problem, first.equilibrium, u0)
+    return first, solve_commands(problem, local, t, u0, lo, hi, first=first)
+
+
+def _fit(problem: Problem, t: Target, u0: FloatArray, tau0: FloatArray, grid: ReachGrid,
+         forward: FromRest) -> Fit | None:
+    """Newton from seed ``u0`` continued from its equilibrium, then polished on the
+    from-rest map itself, which decides.
+
+    In length control the continued fit runs in tension control first, from the
+    seed's tensions ``tau0``: both cables taut, a length equilibrium is the tension
+    one with the same pose (its tensions the multipliers), and the tension map has
+    no slack kinks; its cable lengths are then the commands. Where that fails (the
+    target stable under length control only), the fit runs on the lengths.
+    """
+    u0 = np.clip(u0, grid.lo, grid.hi)  # an interpolated seed may round past a bound
+    fit: Fit | None = None
+    if problem.mode == "length":
+        tp = replace(problem, mode="tension")
+        top = 4.0 * grid.max_tension
+        tl = _local(tp, t, np.clip(tau0, 0.0, top), (0.0, 0.0), (top, top))
+        if tl is not None and tl[1].equilibrium is not None and tl[1].error <= \
+                REACH_RTOL * problem.m.size:
+            eq_t = tl[1].equilibrium
+            fit = Fit(np.clip(eq_t.lengths, grid.lo, grid.hi), eq_t, tl[1].r, tl[1].error,
+                      tl[1].evaluations)
+    first: Outcome | None = None
+    if fit is None:
+        loc = _local(problem, t, u0, grid.lo, grid.hi)
+        if loc is None:
+            return None
+        first, fit = loc
+    check = forward(fit.u)
+    if check.equilibrium is None:
+        # reached by continuation only (from rest the stack goes elsewhere, or nowhere):
+        # the from-rest map is searched from the seed itself
+        first = forward(u0) if first is None else first
+        if first.equilibrium is None:
+            return None
+        return solve_commands(problem, forward, t, u0, grid.lo, grid.hi, first=first,
+                              iterations=POLISH_ITERATIONS, evaluations=POLISH_ITERATIONS)
+    # the from-rest pose matches the continued one to rounding unless the paths differ:
+    # polish only what the tolerance needs
+    return solve_commands(problem, forward, t, fit.u, grid.lo, grid.hi,
+                          goal=POLISH_GOAL * REACH_RTOL * problem.m.size, first=check,
+                          iterations=POLISH_ITERATIONS, evaluations=POLISH_ITERATIONS)
 
 
 def _covers(fit: Fit, u0: FloatArray, scale: float) -> bool:
