@@ -9,7 +9,8 @@ Registered on the ``stack`` app of :mod:`tenstack.cli.stack` (imported by
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Annotated
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
@@ -24,13 +25,26 @@ from tenstack.cli.common import (
     with_design,
     with_springs,
 )
-from tenstack.cli.stack import JsonFlag, ModeOpt, TipForce, TipMoment, _mode, stack_app
+from tenstack.cli.stack import (
+    JsonFlag,
+    ModeOpt,
+    OutOpt,
+    TipForce,
+    TipMoment,
+    _csv,
+    _mode,
+    stack_app,
+)
+from tenstack.io.atomic import write_files
 from tenstack.io.designfile import Design
+from tenstack.model.stack import segment_names
 
 if TYPE_CHECKING:
+    from tenstack.statics import follow as follow_mod
     from tenstack.statics import reach as reach_mod
 else:  # scipy and the statics load when a command runs, not at start-up
     reach_mod = lazy_module("tenstack.statics.reach")
+    follow_mod = lazy_module("tenstack.statics.follow")
 
 GridOpt = Annotated[int, typer.Option(
     "--grid", help="seed grid: N x N tension commands driven as `stack workspace` drives them")]
@@ -108,3 +122,88 @@ def reach_cmd(
         flag = "--tensions" if md == "tension" else "--lengths"
         typer.echo(f"check: tenstack stack equilibrium {flag} "
                    + " ".join(f"{v:.17g}" for v in res.best.commands))
+
+
+def _read_path(path: Path) -> Any:
+    from tenstack.io import paths
+
+    try:
+        return paths.read_plain_commands(path)
+    except ValueError as exc:
+        raise ValueError(str(exc).replace("command path", "tip path")
+                         .replace("no commands", "no points")) from None
+
+
+def _follow_csv(stack: Any, res: Any) -> str:
+    names = segment_names(stack.n)
+    word = "tension" if res.mode == "tension" else "length"
+    header = ["row", "x_path", "y_path", f"command_{word}_left", f"command_{word}_right",
+              *[f"alpha_{n}" for n in names], "x", "y", "theta", "tension_left",
+              "tension_right", "distance", "on_path", "stable", "feasible"]
+    rows = []
+    for k in range(len(res.path)):
+        rows.append([k, float(res.path[k, 0]), float(res.path[k, 1]),
+                     *map(float, res.commands[k]), *map(float, res.alphas[k]),
+                     *map(float, res.tips[k]), *map(float, res.tensions[k]),
+                     float(res.distance[k]), bool(res.on_path[k]), bool(res.stable[k]),
+                     bool(res.feasible[k])])
+    return _csv(header, rows)
+
+
+@stack_app.command("follow")
+@with_springs
+@with_design
+def follow_cmd(
+    path: Annotated[Path, typer.Option(
+        "--path", help="tip path: a CSV of x, y rows (a header line is skipped)")],
+    mode: ModeOpt = "tension",
+    tip_force: TipForce = (0.0, 0.0),
+    tip_moment: TipMoment = 0.0,
+    segments: Segments = None,
+    grid: GridOpt = 16,
+    max_tension: MaxTensionOpt = None,
+    out: OutOpt = Path("follow"),
+    json: JsonFlag = False,
+    *, design_: Design, springs_: SpringFlags,
+) -> None:
+    """The command trajectory that keeps the tip on a path, by continuation (no jumps).
+
+    The first point is reached from rest as `stack reach` reaches it; each next one
+    from the equilibrium before it. Where the path leaves the reachable set, or staying
+    on it needs a snap-through, or a contact begins or ends, the output says at which
+    row (the nearest point is followed on). Writes STEM.csv (commands, angles, distance
+    to the path per row) and a figure.
+    """
+    md = _mode(mode)
+    check_numbers("--tip-force", tip_force)
+    check_numbers("--tip-moment", tip_moment)
+    check_numbers("--max-tension", max_tension)
+    stack = stack_of(design_, springs_, segments)
+    points = _read_path(path)
+    seeds = reach_mod.reach_grid(stack, md, tip_force, tip_moment, _checked_grid(grid),
+                                 max_tension)
+    res = follow_mod.follow_path(stack, points, md, tip_force, tip_moment, grid=seeds)
+    from tenstack.plotting import mpl
+    from tenstack.plotting.inverse import follow_figure
+
+    files: dict[str, str | bytes] = {f"{out}.csv": _follow_csv(stack, res)}
+    files.update({f"{out}.{fmt}": data for fmt, data in
+                  mpl.render(follow_figure(stack, res)).items()})
+    written = [str(p) for p in write_files(files)]
+    summary: dict[str, Any] = {
+        "mode": res.mode, "points": len(res.path), "success": res.success,
+        "on_path": int(res.on_path.sum()), "max_distance": res.max_distance,
+        "tolerance": res.tolerance, "events": [e.to_dict() for e in res.events],
+        "files": written}
+    if json:
+        emit_json(summary)
+        return
+    table(f"Follow ({md} control): {len(res.path)} path points",
+          ["quantity", "value"],
+          [["on the path", f"{int(res.on_path.sum())} of {len(res.path)}"],
+           ["largest distance to the path", _fmt(res.max_distance)],
+           ["tolerance", _fmt(res.tolerance)]])
+    if res.events:
+        table("Events", ["row", "event", "detail"],
+              [[str(e.row), e.kind, e.detail] for e in res.events])
+    typer.echo("wrote " + ", ".join(written))

@@ -184,7 +184,9 @@ class Target:
 class Fit:
     """The end of :func:`solve_commands`: command ``u`` and its equilibrium (None when
     the start itself had none), the residual ``r`` and its norm ``error``, the
-    forward evaluations spent, and the contact events of the accepted forward run."""
+    forward evaluations spent, the contact events of the accepted forward run, and
+    ``why``: why the start had no equilibrium, or (a fit short of its goal) the
+    last reason the forward map refused a trial step."""
 
     u: FloatArray
     equilibrium: Equilibrium | None
@@ -228,6 +230,7 @@ def solve_commands(problem: Problem, forward: FromRest | FromState, target: Targ
     events = out.events
     scale = float(max(np.abs(hi_a[np.isfinite(hi_a)]).max(initial=0.0), 1.0))
     damping = 0.0
+    refused = ""
     for _ in range(iterations):
         if err <= goal:
             break
@@ -256,6 +259,7 @@ def solve_commands(problem: Problem, forward: FromRest | FromState, target: Targ
                 break
             new = forward(trial)
             evals += 1
+            refused = new.why or refused
             if new.equilibrium is not None:
                 r_new = target.residual(new.equilibrium.tip)
                 e_new = float(np.linalg.norm(r_new))
@@ -268,4 +272,4 @@ def solve_commands(problem: Problem, forward: FromRest | FromState, target: Targ
             damping = 1e-6 if damping == 0.0 else damping * 4.0
         if not accepted:
             break
-    return Fit(u, eq, r, err, evals, events)
+    return Fit(u, eq, r, err, evals, events, "" if err <= goal else refused)

@@ -1,0 +1,204 @@
+"""Follow a tip path: the command trajectory that keeps the tip on it (inverse of sec. 6).
+
+A tip path is a polyline of (x, y) points. Its first point is reached from
+rest (:func:`~tenstack.statics.reach.reach`, the command of smallest largest
+tension); every next point by continuation from the equilibrium before it:
+Newton on the map "command -> the equilibrium reached from the last one when
+the command moves straight to it" (:class:`~tenstack.statics.inverse.FromState`,
+which refuses a snap-through), warm-started at the last command. Where a step
+does not converge the target is moved along the path in halves (continuation
+in the target), at most :data:`MAX_HALVINGS` times, so the commands never jump.
+
+Where the tip cannot stay on the path the result says where and why
+(:class:`PathEvent`): the path leaves the reachable set (the nearest point is
+followed and its distance given, until the path comes back), a snap-through
+or the loss of the equilibrium cannot be avoided, or a contact begins or ends
+on the way (the located :class:`~tenstack.statics.results.ContactEvent`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from tenstack.model.stack import Stack
+from tenstack.statics.control import Mode, control_mode
+from tenstack.statics.inverse import FromState, Problem, Target, solve_commands
+from tenstack.statics.model import FloatArray, load_vector, model
+from tenstack.statics.reach import REACH_RTOL, ReachGrid, reach, reach_grid
+from tenstack.statics.results import ContactEvent, Equilibrium
+
+#: Halvings of one path step at most before the point is called unreachable.
+MAX_HALVINGS = 4
+#: Newton iterations and forward evaluations per target (a warm start converges in a few).
+STEP_ITERATIONS = 20
+STEP_EVALUATIONS = 30
+
+EventKind = Literal["unreachable", "reachable again", "snap-through", "no equilibrium",
+                    "contact onset", "contact release"]
+
+
+@dataclass(frozen=True)
+class PathEvent:
+    """Something on the way to path point ``row`` (0-based): ``kind`` and a ``detail``."""
+
+    row: int
+    kind: EventKind
+    detail: str
+
+    def to_dict(self) -> dict[str, object]:
+        return {"row": self.row, "kind": self.kind, "detail": self.detail}
+
+
+@dataclass(frozen=True)
+class PathFollow:
+    """The command trajectory of :func:`follow_path`, one row per path point.
+
+    ``path`` (P, 2) the targets; ``commands`` (P, 2) tensions or commanded
+    lengths; ``alphas`` (P, n); ``tips`` (P, 3); ``tensions`` (P, 2);
+    ``distance`` (P,) from the tip to its path point; ``on_path`` (P,) within
+    ``tolerance``; ``stable``/``feasible`` (P,). Rows after the stack lost its
+    equilibrium are NaN. ``events`` in path order; ``success``: every point
+    followed (to ``tolerance``).
+    """
+
+    mode: Mode
+    path: FloatArray
+    commands: FloatArray
+    alphas: FloatArray
+    tips: FloatArray
+    tensions: FloatArray
+    distance: FloatArray
+    on_path: np.ndarray
+    stable: np.ndarray
+    feasible: np.ndarray
+    events: tuple[PathEvent, ...]
+    tolerance: float
+
+    @property
+    def success(self) -> bool:
+        return bool(self.on_path.all())
+
+    @property
+    def max_distance(self) -> float:
+        d = self.distance[np.isfinite(self.distance)]
+        return float(d.max()) if len(d) else math.inf
+
+
+def _path(points: ArrayLike) -> FloatArray:
+    p = np.asarray(points, dtype=float)
+    if p.ndim != 2 or p.shape[1] != 2 or len(p) < 1:
+        raise ValueError(f"a tip path is (P, 2) points x, y, got shape {p.shape}")
+    if not np.all(np.isfinite(p)):
+        raise ValueError("a tip path needs finite numbers")
+    return p
+
+
+def follow_path(stack: Stack, points: ArrayLike, mode: Mode = "tension",
+                tip_force: ArrayLike = (0.0, 0.0), tip_moment: float = 0.0,
+                grid: ReachGrid | None = None) -> PathFollow:
+    """Follow the tip path ``points`` (P, 2) by continuation (module doc).
+
+    ``grid`` seeds the reach of the first point (:func:`~tenstack.statics.reach.reach_grid`).
+    """
+    path = _path(points)
+    control = control_mode(mode)
+    load = load_vector(tip_force, tip_moment)
+    m = model(stack)
+    tol = REACH_RTOL * m.size
+    P = len(path)
+    cmds, tips = np.full((P, 2), np.nan), np.full((P, 3), np.nan)
+    alphas, tens = np.full((P, m.n), np.nan), np.full((P, 2), np.nan)
+    dist = np.full(P, np.nan)
+    stable, feasible, on = (np.zeros(P, bool) for _ in range(3))
+    events: list[PathEvent] = []
+    if grid is None:
+        grid = reach_grid(stack, control.name, tip_force, tip_moment)
+    problem = Problem(stack, control.name, (float(load[0]), float(load[1])), float(load[2]))
+    first = reach(stack, path[0], control.name, tip_force, tip_moment, grid=grid)
+    if first.best is None:
+        events.append(PathEvent(0, "no equilibrium", first.reason))
+        return PathFollow(control.name, path, cmds, alphas, tips, tens, dist, on, stable,
+                          feasible, tuple(events), tol)
+    eq: Equilibrium = first.best.equilibrium
+    u = np.array(first.best.commands)
+    lost = not first.reached
+    if lost:
+        events.append(PathEvent(0, "unreachable", first.reason))
+
+    def record(k: int, e: Equilibrium, c: FloatArray) -> None:
+        cmds[k], tips[k], alphas[k], tens[k] = c, e.tip, e.alphas, e.tensions
+        dist[k] = float(np.linalg.norm(e.tip[:2] - path[k]))
+        on[k], stable[k], feasible[k] = dist[k] <= tol, e.stable, e.feasible
+
+    record(0, eq, u)
+    for k in range(1, P):
+        step = _step(problem, grid, eq, u, path[k - 1], path[k], tol, lost)
+        for ev in step.contacts:
+            kind: EventKind = "contact onset" if ev.kind == "onset" else "contact release"
+            events.append(PathEvent(k, kind, f"{ev.bodies[0]} / {ev.bodies[1]} ({ev.feature}) "
+                                    f"at ({ev.point[0]:.6g}, {ev.point[1]:.6g})"))
+        if step.equilibrium is None:
+            events.append(PathEvent(k, "no equilibrium", step.why))
+            break
+        eq, u = step.equilibrium, step.u
+        record(k, eq, u)
+        if not on[k] and not lost:
+            if "snap" in step.why:
+                events.append(PathEvent(k, "snap-through", "staying on the path needs a "
+                                        f"snap-through: {step.why}; the branch is kept, "
+                                        f"{dist[k]:.6g} from the path"))
+            else:
+                events.append(PathEvent(k, "unreachable", "the path leaves the reachable "
+                                        f"set: the nearest point followed is {dist[k]:.6g} "
+                                        "away"))
+        elif on[k] and lost:
+            events.append(PathEvent(k, "reachable again", "the tip is on the path again"))
+        lost = not on[k]
+    return PathFollow(control.name, path, cmds, alphas, tips, tens, dist, on, stable, feasible,
+                      tuple(events), tol)
+
+
+@dataclass(frozen=True)
+class _Step:
+    u: FloatArray
+    equilibrium: Equilibrium | None
+    contacts: tuple[ContactEvent, ...]
+    why: str
+
+
+def _step(problem: Problem, grid: ReachGrid, eq: Equilibrium, u: FloatArray,
+          a: FloatArray, b: FloatArray, tol: float, lost: bool) -> _Step:
+    """From ``eq`` (command ``u``, tip near ``a``) to path point ``b``: the target moves
+    along the segment, its move halved where Newton falls short (at most
+    :data:`MAX_HALVINGS` times); then the nearest point is kept and the rest of the
+    step aimed at ``b``; off the path already (``lost``), straight at ``b``. ``why``
+    says why a point was missed (a snap-through the continuation refused, or the
+    edge of the reachable set)."""
+    t_done, h, halvings = 0.0, 1.0, MAX_HALVINGS if lost else 0
+    contacts: list[ContactEvent] = []
+    why = ""
+    while t_done < 1.0:
+        h = min(h, 1.0 - t_done)
+        goal = a + (t_done + h) * (b - a)
+        target = Target((float(goal[0]), float(goal[1])), 1.0)
+        fit = solve_commands(problem, FromState(problem, eq, u), target, u, grid.lo, grid.hi,
+                             iterations=STEP_ITERATIONS, evaluations=STEP_EVALUATIONS)
+        ok = fit.error <= tol
+        if fit.equilibrium is not None and (ok or halvings >= MAX_HALVINGS):
+            eq, u = fit.equilibrium, fit.u
+            contacts += fit.events
+            t_done += h
+            if ok:
+                h *= 2.0
+            else:
+                why = fit.why
+                h = 1.0 - t_done
+            continue
+        h *= 0.5
+        halvings += 1
+    return _Step(u, eq, tuple(contacts), why)
