@@ -22,6 +22,7 @@ app = typer.Typer(
 )
 
 # Registration: each module adds its commands to ``app`` when imported.
+from tenstack.cli import design as _design  # noqa: E402,F401  (tenstack design)
 from tenstack.cli import export as _export  # noqa: E402,F401
 from tenstack.cli import inverse as _inverse  # noqa: E402,F401  (stack reach, follow)
 from tenstack.cli import optimize as _optimize  # noqa: E402,F401

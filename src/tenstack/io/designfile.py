@@ -38,6 +38,7 @@ from pathlib import Path
 from typing import Any
 
 from tenstack.io.textfile import read_small_text
+from tenstack.io.units import parse_units
 from tenstack.model.segment import PARAMETERS, Segment
 from tenstack.model.springs import SPRING_PARAMETERS, Springs
 from tenstack.model.stack import Stack
@@ -76,7 +77,8 @@ _SEGMENT_KEYS = {*PARAMETERS, "lambda"}
 _SPRING_KEYS = {*SPRING_PARAMETERS, "law"}
 _CONTACT_KEYS = {"clearance"}
 #: Tables other modules read (validated there); known so that typos are caught.
-EXTRA_TABLES = {"stack"}
+#: ``units`` (:mod:`tenstack.io.units`): the file's numbers are in these units.
+EXTRA_TABLES = {"stack", "units"}
 
 
 def _number(where: str, key: str, value: Any) -> float:
@@ -137,7 +139,12 @@ def parse_design(data: Mapping[str, Any], source: str = "design") -> Design:
         raise
     except ValueError as exc:
         raise DesignFileError(f"{source}: {exc}") from None
-    extra = {k: data[k] for k in EXTRA_TABLES if k in data}
+    if "units" in data:
+        try:
+            parse_units(data["units"], source)
+        except ValueError as exc:
+            raise DesignFileError(str(exc)) from None
+    extra = {k: data[k] for k in sorted(EXTRA_TABLES) if k in data}
     return Design(segment, springs, extra, clearance)
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from tenstack.model.stack import Stack
@@ -13,6 +14,7 @@ from tenstack.plotting import style
 from tenstack.plotting.mpl import _stack_poses, fit_limits, new_figure
 
 if TYPE_CHECKING:
+    from tenstack.design.synthesis import Synthesis
     from tenstack.statics.follow import PathFollow
 
 
@@ -56,3 +58,64 @@ def follow_figure(stack: Stack, res: PathFollow, poses: int = 6, unit: str = "")
         twin.set_ylabel(f"distance to the path{lu}")
         fig.tight_layout()
     return fig
+
+
+def design_figure(stack: Stack, syn: Synthesis) -> Figure:
+    """Left: every design judged (grey: misses a requirement) and the Pareto front
+    (actuator force against compliance, coloured by stability margin), the chosen one
+    ringed. Right: the chosen design bent to the required angle inside its lumen."""
+    units = syn.requirements.units
+    fig, axes = new_figure(style.PAGE_WIDTH, style.PAGE_WIDTH * 0.42, ncols=2)
+    with style.use():
+        ax = axes[0]
+        miss = [c for c in syn.evaluated if not c.meets and np.isfinite(c.tension)]
+        if miss:
+            ax.scatter([c.tension for c in miss], [c.compliance for c in miss], s=6,
+                       color="0.8", label="misses a requirement")
+        if syn.front:
+            sc = ax.scatter([c.tension for c in syn.front], [c.compliance for c in syn.front],
+                            s=14, c=[c.margin for c in syn.front], cmap="viridis",
+                            label="Pareto front")
+            fig.colorbar(sc, ax=ax, label=units.label("stability margin", "energy"))
+        if syn.best is not None:
+            ax.scatter([syn.best.tension], [syn.best.compliance], s=80, facecolors="none",
+                       edgecolors=style.UNSTABLE_COLOR, label="chosen")
+        ax.set_xlabel(units.label("actuator tension", "force"))
+        ax.set_ylabel(units.label("tip compliance", "length") + " per " + (
+            units.symbol("force") or "unit force"))
+        ax.set_title("designs")
+        ax.legend(frameon=False, loc="best")
+        ax = axes[1]
+        best = syn.best or syn.nearest
+        if best is not None and best.alphas:
+            alphas = np.array(best.alphas)
+            _stack_poses(ax, stack, alphas[None, :], 1)
+            _lumen(ax, stack, alphas, syn.requirements.lumen_diameter)
+            ax.set_title(f"bent to {np.degrees(best.angle):.1f} deg in its lumen")
+        ax.set_xlabel(units.label("x", "length"))
+        ax.set_ylabel(units.label("y", "length"))
+        ax.set_aspect("equal")
+        fig.tight_layout()
+    return fig
+
+
+def _lumen(ax: Axes, stack: Stack, alphas: np.ndarray, diameter: float) -> None:
+    """The lumen's walls and centreline (:func:`~tenstack.design.synthesis.lumen_excess`)."""
+    from tenstack.kinematics.chain import world_points
+
+    tip = world_points(stack, alphas)[-1]["d0"]
+    px, py = float(tip[0]), float(tip[1])
+    r = 0.5 * diameter
+    if abs(px) < 1e-12:
+        for x in (-r, 0.0, r):
+            ax.plot([x, x], [0, py], color="0.5", lw=style.THIN, ls="--" if x == 0 else "-")
+        return
+    cx = (px * px + py * py) / (2 * px)
+    R = abs(cx)
+    start = 0.0 if cx < 0 else np.pi
+    end = np.arctan2(py, px - cx)
+    if cx > 0 and end < 0:
+        end += 2 * np.pi
+    t = np.linspace(start, end, 200)
+    for rr, ls in ((R - r, "-"), (R, "--"), (R + r, "-")):
+        ax.plot(cx + rr * np.cos(t), rr * np.sin(t), color="0.5", lw=style.THIN, ls=ls)

@@ -1,0 +1,354 @@
+"""Design a stack for a requirement (issue 12): dimensions, springs and segment count.
+
+The paper's last section asks to "estimate the radii of curvature required to
+encompass the patients' colon". :func:`synthesise` answers the design
+question behind it: which regular stack (:meth:`~tenstack.model.stack.Stack.regular`:
+l1, h1, h2, h3, taper lambda, springs k and free-length ratio, n segments)
+bends as far as :class:`~tenstack.io.requirements.Requirements` asks, its
+whole body inside the lumen, stable with a margin, while holding the tip load,
+with the smallest actuator force.
+
+One design is judged by :func:`evaluate` (a pure, module-level function, so a
+:class:`~tenstack.design.backends.Backend` can run it anywhere, Dask included):
+the left cable pulls from rest with the tip load applied, exactly as
+:func:`~tenstack.statics.equilibrium` drives it; the tension tau* at which the
+tip angle reaches the requirement is found on one continuation
+(:func:`~tenstack.statics.trajectory`) and then refined on the from-rest map
+itself (secant steps on :func:`~tenstack.statics.equilibrium`), so the claims
+hold for the command the design file reports. At that pose: the lumen
+(:func:`lumen_excess`), the stability margin, feasibility (contacts, clearance)
+and the tip compliance (:func:`~tenstack.statics.compliance`).
+
+The search is multi-objective -- actuator force, compliance against the tip
+load, stability margin, stack length -- and uses pymoo's NSGA-II: a Pareto
+front in one seeded run, with the requirements as constraints (pymoo's
+constraint domination), where scipy's differential evolution gives one scalar
+optimum per weighting. The chosen design is the Pareto member with the
+smallest actuator force.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from tenstack.design.backends import Backend, map_ordered
+from tenstack.io.designfile import Design, dump_design
+from tenstack.io.requirements import VARIABLES, Requirements
+from tenstack.kinematics.bodies import stack_bodies
+from tenstack.model.segment import Segment
+from tenstack.model.springs import Springs
+from tenstack.model.stack import Stack
+from tenstack.statics import compliance, equilibrium, model, trajectory
+from tenstack.statics.results import Equilibrium
+
+#: Samples of the tension ramp that brackets tau*.
+RAMP_SAMPLES = 24
+#: The ramp goes up to this x k x the stack's home cable length.
+RAMP_SPAN = 4.0
+#: Secant steps refining tau* on the from-rest map, and their angle tolerance [rad].
+REFINE_STEPS = 40
+ANGLE_TOL = 1e-10
+
+
+def stack_for(x: Sequence[float]) -> Stack:
+    """The regular stack of a search vector (:data:`~tenstack.io.requirements.VARIABLES`)."""
+    l1, h1, h2, h3, lam, k, ratio, n = (float(v) for v in x)
+    seg = Segment(h1, h2, h3, l1, lam * l1)
+    return Stack.regular(seg, round(n), Springs(k, k, ratio))
+
+
+def lumen_excess(stack: Stack, alphas: ArrayLike, tip: ArrayLike, diameter: float) -> float:
+    """How far the body leaves the lumen (<= 0: inside, exactly).
+
+    The lumen is the tube of ``diameter`` around the circular arc tangent to the
+    base axis at the base centre through the tip position (straight when the tip
+    is on the axis). The distance to the arc's circle is convex along a straight
+    edge, so its largest excess over an edge is at an end and the inner one at
+    the edge's point nearest the centre: both exact.
+    """
+    bodies = stack_bodies(stack)
+    pos = bodies.positions(np.asarray(alphas, dtype=float))
+    p, q = pos[bodies.edges[:, 0]], pos[bodies.edges[:, 1]]
+    r = 0.5 * diameter
+    px, py = (float(v) for v in np.asarray(tip, dtype=float)[:2])
+    size = model(stack).size
+    if abs(px) <= 1e-12 * size:  # straight: the tube is |x| <= r
+        return float(max(np.abs(p[:, 0]).max(), np.abs(q[:, 0]).max()) - r)
+    cx = (px * px + py * py) / (2.0 * px)
+    c, R = np.array([cx, 0.0]), abs(cx)
+    far = np.maximum(np.linalg.norm(p - c, axis=1), np.linalg.norm(q - c, axis=1))
+    d = q - p
+    t = np.clip(np.einsum("ij,ij->i", c - p, d) / np.maximum(np.einsum("ij,ij->i", d, d),
+                                                             1e-300), 0.0, 1.0)
+    near = np.linalg.norm(p + t[:, None] * d - c, axis=1)
+    return float(max((far - R).max(), (R - near).max()) - r)
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One design judged against the requirements (:func:`evaluate`).
+
+    ``tension`` tau* (NaN: the angle is not reached stably), ``angle`` the tip
+    angle reached (at tau*, else the largest on the ramp), ``lumen`` the excess
+    of :func:`lumen_excess`, ``margin`` the smallest Hessian eigenvalue,
+    ``compliance`` the largest tip deflection per unit force (2-norm of the
+    force block of C), ``length`` the home height; ``meets`` every requirement.
+    """
+
+    x: tuple[float, ...]
+    tension: float
+    angle: float
+    lumen: float
+    margin: float
+    compliance: float
+    length: float
+    feasible: bool
+    meets: bool
+    reason: str
+    alphas: tuple[float, ...] = ()
+
+    def objectives(self) -> tuple[float, float, float, float]:
+        """(force, compliance, -margin, length), all minimised; a failed design is worst."""
+        if not math.isfinite(self.tension):
+            return (1e30, 1e30, 1e30, self.length)
+        return (self.tension, self.compliance, -self.margin, self.length)
+
+    def violations(self, req: Requirements) -> tuple[float, float, float]:
+        """(angle short, lumen excess, margin short), each <= 0 when met (pymoo's G)."""
+        short = req.tip_angle - self.angle if math.isfinite(self.angle) else req.tip_angle
+        return (short, self.lumen if math.isfinite(self.lumen) else 1e30,
+                req.min_margin - self.margin if math.isfinite(self.margin) else 1e30)
+
+    def to_dict(self) -> dict[str, Any]:
+        names = dict(zip(VARIABLES, self.x, strict=True))
+        return {"design": {k: (round(v) if k == "segments" else v) for k, v in
+                           names.items()},
+                "tension": _num(self.tension), "tip_angle": _num(self.angle),
+                "lumen_excess": _num(self.lumen), "margin": _num(self.margin),
+                "compliance": _num(self.compliance),
+                "stiffness": _num(1.0 / self.compliance if self.compliance > 0 else math.inf),
+                "length": self.length, "feasible": self.feasible, "meets": self.meets,
+                "reason": self.reason, "alphas": list(self.alphas)}
+
+
+def _num(v: float) -> float | None:
+    return float(v) if math.isfinite(v) else None
+
+
+def _bent(stack: Stack, tau: float, load: tuple[float, float]) -> Equilibrium:
+    return equilibrium(stack, tensions=(tau, 0.0), tip_force=load)
+
+
+def evaluate(req: Requirements, x: Sequence[float]) -> Candidate:
+    """Judge design ``x`` (module doc): tau* bracketed on the ramp, located on the
+    from-rest map, and every requirement checked at its from-rest equilibrium."""
+    xs = tuple(float(v) for v in x)
+    try:
+        stack = stack_for(xs)
+    except ValueError as exc:
+        return _failed(xs, math.nan, math.nan, str(exc))
+    m = model(stack)
+    length = float(sum(s.h1 + s.h2 + s.h3 for s in stack.segments))
+    top = RAMP_SPAN * m.stiffness * float(np.sum(m.home_lengths))
+    taus = np.linspace(0.0, top, RAMP_SAMPLES)
+    ramp = trajectory(stack, np.column_stack([taus, np.zeros_like(taus)]), "tension",
+                      req.tip_load, resume=False)
+    theta = np.abs(ramp.tips[:, 2])
+    good = ramp.ok & ramp.stable & ramp.feasible
+    k = 0
+    while k < len(taus) and good[k] and theta[k] < req.tip_angle:
+        k += 1
+    if k == len(taus) or not good[k] or k == 0 or any(s.step <= k for s in ramp.snaps):
+        best = float(np.nanmax(np.where(good, theta, np.nan))) if good.any() else math.nan
+        why = ("the tip angle is not reached stably on the way (a snap-through, contact "
+               "or instability first)" if k < len(taus) else
+               f"the tip angle is not reached below tension {top:.6g}")
+        return _failed(xs, best, length, why)
+    w = (req.tip_angle - theta[k - 1]) / (theta[k] - theta[k - 1])
+    tau = float(taus[k - 1] + w * (taus[k] - taus[k - 1]))
+    tau = _refine(stack, req, tau, (float(taus[k - 1]), float(taus[k])))
+    eq = _bent(stack, tau, req.tip_load)
+    if not eq.success:
+        return _failed(xs, math.nan, length, eq.reason)
+    angle = abs(float(eq.tip[2]))
+    lumen = lumen_excess(stack, eq.alphas, eq.tip, req.lumen_diameter)
+    comp = compliance(stack, eq)
+    cxy = float(np.linalg.norm(comp.compliance[:2, :2], 2)) if comp.success else math.inf
+    meets = bool(eq.stable and eq.feasible and angle >= req.tip_angle - 1e-9
+                 and lumen <= 0 and eq.min_eigenvalue >= req.min_margin)
+    why = "meets every requirement" if meets else _why(req, eq, angle, lumen)
+    return Candidate(xs, tau, angle, lumen, float(eq.min_eigenvalue), cxy, length,
+                     bool(eq.feasible), meets, why, tuple(float(a) for a in eq.alphas))
+
+
+def _why(req: Requirements, eq: Equilibrium, angle: float, lumen: float) -> str:
+    out = []
+    if not eq.stable:
+        out.append("unstable")
+    if not eq.feasible:
+        out.append("infeasible (bodies through each other)")
+    if angle < req.tip_angle - 1e-9:
+        out.append(f"tip angle {angle:.6g} < {req.tip_angle:.6g} rad")
+    if lumen > 0:
+        out.append(f"leaves the lumen by {lumen:.6g}")
+    if eq.min_eigenvalue < req.min_margin:
+        out.append(f"margin {eq.min_eigenvalue:.6g} < {req.min_margin:.6g}")
+    return "; ".join(out)
+
+
+def _refine(stack: Stack, req: Requirements, tau: float, bracket: tuple[float, float]) -> float:
+    """tau with |theta(tau)| = tip_angle on the from-rest map, to :data:`ANGLE_TOL`:
+    regula falsi (Illinois) in the ramp's bracket, widened to [0, hi] where the
+    from-rest map already reaches the angle at its low end; it ends on the side
+    that reaches the angle."""
+
+    def f(t: float) -> float:
+        eq = _bent(stack, t, req.tip_load)
+        return abs(float(eq.tip[2])) - req.tip_angle if eq.success else math.nan
+
+    lo, hi = bracket
+    f_lo, f_hi = f(lo), f(hi)
+    if not f_lo < 0:
+        lo, f_lo = 0.0, f(0.0)
+    if not (f_lo < 0 <= f_hi):
+        return hi
+    side, reached = 0, f_hi
+    for _ in range(REFINE_STEPS):
+        t = hi - f_hi * (hi - lo) / (f_hi - f_lo)
+        if not lo < t < hi:
+            t = 0.5 * (lo + hi)
+        ft = f(t)
+        if not math.isfinite(ft):
+            return hi
+        if ft >= 0:
+            hi, f_hi, reached = t, ft, ft
+            if side == 1:
+                f_lo *= 0.5
+            side = 1
+        else:
+            lo, f_lo = t, ft
+            if side == -1:
+                f_hi *= 0.5
+            side = -1
+        if reached <= ANGLE_TOL or hi - lo <= 4e-16 * hi:
+            break
+    return hi
+
+
+def _failed(x: tuple[float, ...], angle: float, length: float, why: str) -> Candidate:
+    return Candidate(x, math.nan, angle, math.nan, math.nan, math.inf, length, False, False,
+                     why)
+
+
+def _evaluate_rows(req: Requirements, rows: tuple[tuple[float, ...], ...]) -> list[Candidate]:
+    """A backend task: every design of a chunk of the population."""
+    return [evaluate(req, x) for x in rows]
+
+
+@dataclass(frozen=True)
+class Synthesis:
+    """The answer of :func:`synthesise`.
+
+    ``front``: the Pareto members that meet every requirement (each judged on the
+    from-rest map, :func:`evaluate`), smallest force first;
+    ``best`` the first of them (None: no design met the requirements;
+    ``nearest`` then is the least violating one found). ``evaluated``: every
+    design the optimizer judged (for the figure), ``evaluations`` their count.
+    """
+
+    requirements: Requirements
+    front: tuple[Candidate, ...]
+    best: Candidate | None
+    nearest: Candidate | None
+    evaluated: tuple[Candidate, ...]
+    evaluations: int
+
+    @property
+    def success(self) -> bool:
+        return self.best is not None
+
+
+def _non_dominated(F: np.ndarray) -> np.ndarray:
+    keep = np.ones(len(F), bool)
+    for i in range(len(F)):
+        dominated = np.all(F <= F[i], axis=1) & np.any(F < F[i], axis=1)
+        keep[i] = not dominated.any()
+    return keep
+
+
+def synthesise(req: Requirements, backend: Backend | None = None,
+               chunk: int = 4) -> Synthesis:
+    """The Pareto set of designs for ``req`` (module doc); seeded, each generation's
+    designs evaluated in chunks of ``chunk`` on ``backend`` (None: here)."""
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+    from pymoo.core.problem import Problem
+    from pymoo.optimize import minimize
+
+    bounds = np.array(req.search.bounds, dtype=float)
+    seen: list[Candidate] = []
+
+    class _Design(Problem):  # type: ignore[misc]
+        def __init__(self) -> None:
+            super().__init__(n_var=len(VARIABLES), n_obj=4, n_ieq_constr=3,
+                             xl=bounds[:, 0], xu=bounds[:, 1])
+
+        def _evaluate(self, X: np.ndarray, out: dict[str, Any], *args: Any,
+                      **kwargs: Any) -> None:
+            rows = [tuple(float(v) for v in r) for r in X]
+            for i in range(len(rows)):  # whole segment counts
+                rows[i] = (*rows[i][:-1], float(round(rows[i][-1])))
+            tasks = [(req, tuple(rows[s:s + chunk])) for s in range(0, len(rows), chunk)]
+            cands = [c for part in map_ordered(backend, _evaluate_rows, tasks) for c in part]
+            seen.extend(cands)
+            out["F"] = np.array([c.objectives() for c in cands])
+            out["G"] = np.array([c.violations(req) for c in cands])
+
+    opt = req.optimizer
+    minimize(_Design(), NSGA2(pop_size=opt.population), ("n_gen", opt.generations),
+             seed=opt.seed, verbose=False)
+    meets = [c for c in seen if c.meets]
+    front: list[Candidate] = []
+    if meets:
+        F = np.array([c.objectives() for c in meets])
+        members = [c for c, k in zip(meets, _non_dominated(F), strict=True) if k]
+        unique = {c.x: c for c in members}
+        front = sorted(unique.values(), key=lambda c: (c.tension, c.x))
+    nearest = None
+    if not front and seen:
+        nearest = min(seen, key=lambda c: (sum(max(v, 0.0) for v in c.violations(req)), c.x))
+    return Synthesis(req, tuple(front), front[0] if front else None, nearest, tuple(seen),
+                     len(seen))
+
+
+def chosen_design(syn: Synthesis) -> Design:
+    """The best design as a :class:`~tenstack.io.designfile.Design` (segment, springs,
+    ``[stack] segments``, the requirement file's ``units``)."""
+    if syn.best is None:
+        raise ValueError("no design meets the requirements")
+    stack = stack_for(syn.best.x)
+    k, ratio = syn.best.x[VARIABLES.index("k")], syn.best.x[VARIABLES.index("free_length_ratio")]
+    extra: dict[str, Any] = {"stack": {"segments": stack.n}}
+    units = syn.requirements.units
+    if not units.dimensionless:
+        extra["units"] = {"length": units.length, "force": units.force}
+    return Design(stack.segments[0], Springs(k, k, ratio), extra)
+
+
+def design_file(syn: Synthesis) -> str:
+    """The chosen design as design-file text (:func:`~tenstack.io.designfile.dump_design`)."""
+    return dump_design(chosen_design(syn))
+
+
+def check_command(syn: Synthesis, path: str) -> str:
+    """The ``tenstack stack equilibrium`` call that re-checks the chosen design."""
+    if syn.best is None:
+        raise ValueError("no design meets the requirements")
+    fx, fy = syn.requirements.tip_load
+    return (f"tenstack stack equilibrium --design {path} --tensions {syn.best.tension!r} 0 "
+            f"--tip-force {fx!r} {fy!r}")

@@ -1,0 +1,116 @@
+"""Design synthesis (issue 12): the chosen design meets what it claims, re-checked."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from tenstack.cli import main
+from tenstack.design.synthesis import lumen_excess, stack_for
+from tenstack.io.designfile import load_design, stack_from_table
+from tenstack.io.requirements import load_requirements
+from tenstack.kinematics.bodies import stack_bodies
+from tenstack.statics import equilibrium
+
+SMALL = """
+units = { length = "mm", force = "N", angle = "deg" }
+[requirements]
+tip_angle = 60
+lumen_diameter = "3 cm"
+tip_load = [0.0, -0.2]
+min_margin = 0.01
+[search]
+l1 = [4.0, 10.0]
+h1 = [0.0, 3.0]
+h2 = [3.0, 10.0]
+h3 = [0.0, 3.0]
+lambda = [0.8, 1.0]
+k = [0.1, 1.0]
+free_length_ratio = [0.3, 0.6]
+segments = [2, 3]
+[optimizer]
+population = 8
+generations = 2
+seed = 3
+"""
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("design")
+    req = d / "req.toml"
+    req.write_text(SMALL)
+    outs = []
+    for k in range(2):
+        stem = d / f"run{k}"
+        assert main(["design", str(req), "--out", str(stem), "--json"]) == 0
+        outs.append(stem)
+    return req, outs
+
+
+def test_requirement_file_reads_units(run):
+    req = load_requirements(run[0])
+    assert req.tip_angle == pytest.approx(math.pi / 3, rel=1e-15)
+    assert req.lumen_diameter == pytest.approx(30.0, rel=1e-15)  # "3 cm" in mm
+    assert req.units.symbol("stiffness") == "N/mm"
+
+
+def test_chosen_design_meets_every_claim_rechecked_from_rest(run, capsys):
+    req_path, (stem, _) = run
+    req = load_requirements(req_path)
+    capsys.readouterr()
+    design = load_design(stem.with_suffix(".toml"))
+    assert design.extra["units"] == {"length": "mm", "force": "N"}
+    front = (stem.parent / f"{stem.name}_front.csv").read_text().splitlines()
+    tension = float(front[1].split(",")[8])
+    stack = stack_from_table(design.segment, design.springs, design.extra["stack"])
+    eq = equilibrium(stack, tensions=(tension, 0.0), tip_force=req.tip_load)
+    assert eq.success and eq.stable and eq.feasible
+    assert abs(eq.tip[2]) >= req.tip_angle - 1e-9
+    assert abs(abs(eq.tip[2]) - req.tip_angle) <= 1e-9  # the smallest tension: on the angle
+    assert eq.min_eigenvalue >= req.min_margin
+    assert lumen_excess(stack, eq.alphas, eq.tip, req.lumen_diameter) <= 0
+
+
+def test_same_seed_same_files(run):
+    _, (a, b) = run
+    for suffix in (".toml", "_front.csv", ".png"):
+        pa = a.parent / f"{a.name}{suffix}"
+        pb = b.parent / f"{b.name}{suffix}"
+        assert pa.read_bytes() == pb.read_bytes(), suffix
+
+
+def test_lumen_excess_matches_dense_sampling():
+    stack = stack_for((6.0, 2.0, 5.0, 1.5, 0.9, 0.4, 0.4, 3))
+    eq = equilibrium(stack, tensions=(0.6, 0.0))
+    for diameter in (10.0, 30.0):
+        exact = lumen_excess(stack, eq.alphas, eq.tip, diameter)
+        bodies = stack_bodies(stack)
+        pos = bodies.positions(eq.alphas)
+        px, py = eq.tip[:2]
+        cx = (px * px + py * py) / (2 * px)
+        t = np.linspace(0, 1, 4001)[:, None, None]
+        p, q = pos[bodies.edges[:, 0]], pos[bodies.edges[:, 1]]
+        pts = p + t * (q - p)
+        dist = np.abs(np.linalg.norm(pts - np.array([cx, 0.0]), axis=-1) - abs(cx))
+        sampled = float(dist.max() - diameter / 2)
+        assert exact >= sampled - 1e-12
+        assert exact == pytest.approx(sampled, abs=1e-5)
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("[requirements]\ntip_angle = 1.0\n", "lumen_diameter"),
+    ('units = { length = "mm", force = "kg" }\n', "not a unit of force"),
+    ("[requirements]\ntip_angle = 1\nlumen_diameter = 30\nfoo = 1\n", "unknown key"),
+    ("[bogus]\n", "unknown table"),
+])
+def test_bad_requirement_files_are_one_line(tmp_path, capsys, text, message):
+    path = tmp_path / "r.toml"
+    path.write_text(text)
+    assert main(["design", str(path), "--out", str(tmp_path / "x")]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+    assert not list(tmp_path.glob("x*"))
