@@ -20,6 +20,7 @@ from rich.table import Table
 
 from tenstack.io.designfile import Design, load_design, stack_from_table
 from tenstack.io.jsonio import to_json
+from tenstack.io.units import Units, parse_units
 from tenstack.model.segment import MAX_LENGTH, PARAMETERS, Segment
 from tenstack.model.springs import SPRING_LAWS, SPRING_PARAMETERS, Springs
 from tenstack.model.stack import MAX_LOAD, MAX_SEGMENTS, Stack, check_segment_count
@@ -259,3 +260,9 @@ def stack_of(design: Design, springs: SpringFlags, segments: int | None) -> Stac
         check_segment_count(segments, "--segments")
     return stack_from_table(design.segment, springs_for(design, springs),
                             design.extra.get("stack"), segments, design.clearance)
+
+
+def design_units(design: Design) -> Units:
+    """The units a design file declares (``units`` table; none: dimensionless), for the
+    labels of tables, figure axes and the ``units`` field of JSON."""
+    return parse_units(design.extra.get("units"), "design")

@@ -18,6 +18,7 @@ from tenstack.cli.common import (
     Segments,
     SpringFlags,
     check_numbers,
+    design_units,
     emit_json,
     lazy_module,
     stack_of,
@@ -37,6 +38,7 @@ from tenstack.cli.stack import (
 )
 from tenstack.io.atomic import write_files
 from tenstack.io.designfile import Design
+from tenstack.io.units import Kind, Units
 from tenstack.model.stack import segment_names
 
 if TYPE_CHECKING:
@@ -101,10 +103,12 @@ def reach_cmd(
     point = (*target, theta) if theta is not None else target
     res = reach_mod.reach(stack, point, md, tip_force, tip_moment,
                           points=_checked_grid(grid), max_tension=max_tension)
+    units = design_units(design_)
     if json:
-        emit_json(res.to_dict(every=all_))
+        emit_json(res.to_dict(every=all_) | {"units": units.to_dict()})
         return
-    word = "tensions" if md == "tension" else "commanded lengths"
+    word = units.label("tensions", "force") if md == "tension" else \
+        units.label("commanded lengths", "length")
     rows = []
     for k, s in enumerate(res.solutions if all_ and res.reached else
                           ([res.best] if res.best is not None else [])):
@@ -115,7 +119,8 @@ def reach_cmd(
                      str(eq.feasible), f"{s.distance:.3g}",
                      "; ".join(f"{c.bodies[0]}/{c.bodies[1]}" for c in eq.contacts) or "-"])
     table(f"Reach ({md} control): target {', '.join(_fmt(v) for v in res.target)}",
-          ["#", word, "alphas [rad]", "tip x, y, theta", "margin", "feasible", "distance",
+          ["#", word, "alphas [rad]", units.label("tip x, y", "length") + ", theta [rad]",
+           units.label("margin", "energy"), "feasible", units.label("distance", "length"),
            "contacts"], rows)
     typer.echo(("reached: " if res.reached else "not reached: ") + res.reason)
     if res.best is not None:
@@ -134,12 +139,21 @@ def _read_path(path: Path) -> Any:
                          .replace("no commands", "no points")) from None
 
 
-def _follow_csv(stack: Any, res: Any) -> str:
+def _follow_csv(stack: Any, res: Any, units: Units) -> str:
     names = segment_names(stack.n)
     word = "tension" if res.mode == "tension" else "length"
-    header = ["row", "x_path", "y_path", f"command_{word}_left", f"command_{word}_right",
-              *[f"alpha_{n}" for n in names], "x", "y", "theta", "tension_left",
-              "tension_right", "distance", "on_path", "stable", "feasible"]
+    kind: Kind = "force" if res.mode == "tension" else "length"
+
+    def L(t: str) -> str:
+        return units.label(t, "length")
+
+    def F(t: str) -> str:
+        return units.label(t, "force")
+
+    header = ["row", L("x_path"), L("y_path"), units.label(f"command_{word}_left", kind),
+              units.label(f"command_{word}_right", kind), *[f"alpha_{n}" for n in names],
+              L("x"), L("y"), "theta", F("tension_left"), F("tension_right"), L("distance"),
+              "on_path", "stable", "feasible"]
     rows = []
     for k in range(len(res.path)):
         rows.append([k, float(res.path[k, 0]), float(res.path[k, 1]),
@@ -186,23 +200,24 @@ def follow_cmd(
     from tenstack.plotting import mpl
     from tenstack.plotting.inverse import follow_figure
 
-    files: dict[str, str | bytes] = {f"{out}.csv": _follow_csv(stack, res)}
+    units = design_units(design_)
+    files: dict[str, str | bytes] = {f"{out}.csv": _follow_csv(stack, res, units)}
     files.update({f"{out}.{fmt}": data for fmt, data in
-                  mpl.render(follow_figure(stack, res)).items()})
+                  mpl.render(follow_figure(stack, res, unit=units.symbol("length"))).items()})
     written = [str(p) for p in write_files(files)]
     summary: dict[str, Any] = {
         "mode": res.mode, "points": len(res.path), "success": res.success,
         "on_path": int(res.on_path.sum()), "max_distance": res.max_distance,
         "tolerance": res.tolerance, "events": [e.to_dict() for e in res.events],
-        "files": written}
+        "units": units.to_dict(), "files": written}
     if json:
         emit_json(summary)
         return
     table(f"Follow ({md} control): {len(res.path)} path points",
           ["quantity", "value"],
           [["on the path", f"{int(res.on_path.sum())} of {len(res.path)}"],
-           ["largest distance to the path", _fmt(res.max_distance)],
-           ["tolerance", _fmt(res.tolerance)]])
+           [units.label("largest distance to the path", "length"), _fmt(res.max_distance)],
+           [units.label("tolerance", "length"), _fmt(res.tolerance)]])
     if res.events:
         table("Events", ["row", "event", "detail"],
               [[str(e.row), e.kind, e.detail] for e in res.events])
