@@ -266,3 +266,18 @@ def design_units(design: Design) -> Units:
     """The units a design file declares (``units`` table; none: dimensionless), for the
     labels of tables, figure axes and the ``units`` field of JSON."""
     return parse_units(design.extra.get("units"), "design")
+
+
+def check_runner(scheduler: str | None, workers: int | None, timeout: float) -> None:
+    """The Dask options of a command (--scheduler, --workers, --timeout), checked before
+    anything is written."""
+    from tenstack.design.distributed import check_scheduler_address, check_workers
+
+    if scheduler is not None and workers is not None:
+        raise ValueError("give --scheduler or --workers, not both")
+    if scheduler is not None:
+        check_scheduler_address(scheduler)
+    if workers is not None:
+        check_workers(workers)
+    if not timeout > 0:
+        raise ValueError(f"--timeout must be > 0, got {timeout!r}")

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from tenstack.cli import app
-from tenstack.cli.common import emit_json, lazy_module, table
+from tenstack.cli.common import check_runner, emit_json, lazy_module, table
 from tenstack.io.atomic import write_files
 from tenstack.io.requirements import VARIABLES, load_requirements
 
@@ -63,16 +63,7 @@ def design_cmd(
     written as a design file; `tenstack stack equilibrium --design STEM.toml --tensions
     T 0 --tip-force FX FY` re-checks it.
     """
-    from tenstack.design.distributed import check_scheduler_address, check_workers
-
-    if scheduler is not None and workers is not None:
-        raise ValueError("give --scheduler or --workers, not both")
-    if scheduler is not None:
-        check_scheduler_address(scheduler)
-    if workers is not None:
-        check_workers(workers)
-    if not timeout > 0:
-        raise ValueError(f"--timeout must be > 0, got {timeout!r}")
+    check_runner(scheduler, workers, timeout)
     req = load_requirements(requirements)
     if scheduler is None and workers is None:
         syn = synthesis.synthesise(req)

@@ -13,6 +13,7 @@ from tenstack.cli.common import (
     LinkOpt,
     PointsOpt,
     SpringFlags,
+    check_runner,
     emit_json,
     progress_bar,
     table,
@@ -50,20 +51,12 @@ def sweep_cmd(
     --resume and recomputes only unfinished chunks. The files are the same
     whether the sweep ran here, resumed, or on a Dask cluster.
     """
-    from tenstack.design.distributed import check_scheduler_address, check_workers
     from tenstack.design.space import build_space
     from tenstack.design.sweep import SweepSpec, run_sweep
     from tenstack.model.springs import Springs
 
     # validate everything before anything is written
-    if scheduler is not None and workers is not None:
-        raise ValueError("give --scheduler or --workers, not both")
-    if scheduler is not None:
-        check_scheduler_address(scheduler)
-    if workers is not None:
-        check_workers(workers)
-    if not timeout > 0:
-        raise ValueError(f"--timeout must be > 0, got {timeout!r}")
+    check_runner(scheduler, workers, timeout)
     springs = springs_.applied_to(Springs())
     space = build_space(points, axis or [], link)
     quantities = ("alpha_sing", "total_energy") if energy else ("alpha_sing",)
