@@ -113,3 +113,23 @@ def test_bad_requirement_files_are_one_line(tmp_path, capsys, text, message):
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
     assert not list(tmp_path.glob("x*"))
+
+
+class _Reversed:
+    """A backend that finishes tasks in reverse order (as a cluster may)."""
+
+    threads_per_task = None
+    remote = True
+
+    def map_unordered(self, fn, args, keys):
+        done = [(k, fn(*a)) for k, a in zip(keys, args, strict=True)]
+        yield from reversed(done)
+
+
+def test_backend_order_does_not_change_the_front(run):
+    from tenstack.design.synthesis import synthesise
+
+    req = load_requirements(run[0])
+    here, there = synthesise(req), synthesise(req, _Reversed())
+    assert [c.x for c in here.front] == [c.x for c in there.front]
+    assert here.best == there.best

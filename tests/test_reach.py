@@ -110,3 +110,14 @@ def test_cli_json_contract_and_landing(tmp_path, monkeypatch, capsys):
                  "--json"]) == 0
     far = json.loads(capsys.readouterr().out)
     assert far["reached"] is False and far["distance"] > 1
+
+
+def test_target_with_theta(tension_grid):
+    eq = equilibrium(GOOD, tensions=(1.2, 0.3))
+    res = reach(GOOD, tuple(eq.tip), "tension", grid=tension_grid)
+    assert res.reached, res.reason
+    assert res.best is not None and abs(res.best.theta_error) <= LAND
+    assert _lands(GOOD, "tension", res.best.commands, eq.tip[:2]) <= LAND
+    # the same position with another orientation: three conditions, two cables
+    off = reach(GOOD, (*eq.tip[:2], eq.tip[2] + 0.5), "tension", grid=tension_grid)
+    assert not off.reached and off.distance > 1e-3
