@@ -19,6 +19,7 @@ from collections.abc import Iterable
 import dash
 from dash import Input, Output, State
 
+from tenstack.explorer import path
 from tenstack.explorer.controls import (
     CONTROL_IDS,
     DESIGN_FIELDS,
@@ -194,3 +195,4 @@ def register(app: dash.Dash) -> None:
     """Wire every control of the page (:mod:`tenstack.explorer.layout`) to its views."""
     for wire in (_segment, _map, _plate_mode, _design_file, _stack):
         wire(app)
+    path.register(app)

@@ -58,6 +58,11 @@ class PageIds:
     stack_verdict: str = "stack-verdict"
     stack_readout: str = "stack-readout"
     stack_graph: str = "stack-graph"
+    # the tip path: enter or click it, follow it (tenstack.explorer.path)
+    path_text: str = "path-text"
+    path_follow: str = "path-follow"
+    path_status: str = "path-status"
+    path_graph: str = "path-graph"
 
 
 ID = PageIds()

@@ -171,6 +171,7 @@ def _stack_card(start: Controls) -> html.Div:
 
 def page(start: Controls) -> html.Div:
     """The whole page, its controls at ``start``."""
+    from tenstack.explorer.path import path_card  # the path card imports this module
     return html.Div([
         html.Div([html.H1("tenstack explorer"),
                   html.Span("stacked planar tensegrity mechanism · every number is computed "
@@ -179,7 +180,8 @@ def page(start: Controls) -> html.Div:
             html.Div([_design_card(start), _springs_card(start), _file_card()],
                      className="ts-side"),
             html.Div([_result_card(), _segment_card(start),
-                      html.Div([_map_card(), _stack_card(start)], className="ts-grid")],
+                      html.Div([_map_card(), _stack_card(start)], className="ts-grid"),
+                      path_card()],
                      className="ts-side"),
         ]),
     ])
