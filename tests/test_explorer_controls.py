@@ -32,13 +32,15 @@ from tenstack.model.springs import Springs
 #: The page's ids as the browser (and the browser tests) know them: a change is a bug.
 PAGE_IDS = {
     *(f"{k}-slider" for k in ("h1", "h2", "h3", "l1", "l2", "lambda", "k1", "k2",
-                              "free_length_ratio", "alpha", "segments", "tension-left",
-                              "tension-right", "dlength-left", "dlength-right")),
+                              "free_length_ratio", "clearance", "alpha", "segments",
+                              "tension-left", "tension-right", "dlength-left",
+                              "dlength-right")),
     *(f"{k}-row" for k in ("h1", "h2", "h3", "l1", "l2", "lambda", "k1", "k2",
-                           "free_length_ratio", "alpha", "tension-left", "tension-right",
-                           "dlength-left", "dlength-right")),
-    "plate-mode", "upload-design", "save-design", "download-design", "file-status",
-    "alpha-sing-value", "stability-verdict", "segment-readout", "design-error",
+                           "free_length_ratio", "clearance", "alpha", "tension-left",
+                           "tension-right", "dlength-left", "dlength-right")),
+    "plate-mode", "spring-law", "upload-design", "save-design", "download-design",
+    "file-status", "alpha-sing-value", "alpha-contact-value", "usable-range-value",
+    "stability-verdict", "segment-readout", "design-error",
     "mechanism-graph", "energy-graph", "map-x", "map-y", "map-resolution", "map-graph",
     "map-status",
     "stack-card", "stack-mode", "stack-verdict", "stack-readout", "stack-graph",
@@ -46,7 +48,7 @@ PAGE_IDS = {
 
 PAPER_VALUES: dict[str, float | int | str | None] = {
     "h1": 1.0, "h2": 1.0, "h3": 1.0, "l1": 1.0, "l2": 1.0, "lam": 1.0, "plate_mode": "l2",
-    "k1": 1.0, "k2": 1.0, "free_length_ratio": 0.4}
+    "k1": 1.0, "k2": 1.0, "free_length_ratio": 0.4, "clearance": 0.0, "spring_law": "linear"}
 
 
 def _layout_ids(node: object) -> list[str]:
@@ -176,3 +178,23 @@ def test_callbacks_report_an_emptied_box_and_compute_otherwise():
     got = _post(app, "tension-left-row", {"stack-mode": "length"})
     assert got["tension-left-row"]["style"] == {"display": "none"}
     assert got["dlength-right-row"]["style"] == {}
+
+
+def test_the_callbacks_show_alpha_contact_and_the_contact_badge():
+    app = create_app()
+    got = _post(app, "mechanism-graph", {**DESIGN_IDS, "alpha-slider": 0})
+    assert got["alpha-contact-value"]["children"].startswith("65.7048° (1.146765 rad)")
+    assert got["usable-range-value"]["children"].startswith(
+        "usable range = min(α_sing, α_contact) = 45.0000°")
+    got = _post(app, "mechanism-graph", {**DESIGN_IDS, "alpha-slider": 0, "clearance-slider": 0.1,
+                                         "spring-law": "tension-only"})
+    assert "clearance c = 0.1" in got["usable-range-value"]["children"]
+    assert "tension-only springs" in got["segment-readout"]["children"]
+    stack = {**DESIGN_IDS, "segments-slider": 3, "stack-mode": "tension",
+             "tension-left-slider": 0.5, "tension-right-slider": 0.0,
+             "dlength-left-slider": 0.0, "dlength-right-slider": 0.0}
+    got = _post(app, "stack-graph", stack)
+    assert got["stack-verdict"]["children"].startswith("stable in contact: ")
+    assert got["stack-verdict"]["className"] == "ts-verdict ts-contact"
+    names = [t.get("name") for t in got["stack-graph"]["figure"]["data"]]
+    assert "contacts" in names and "springs shorter than l0 (linear springs)" in names

@@ -28,7 +28,8 @@ from tenstack.io.designfile import DesignFileError
 from tenstack.io.textfile import MAX_FILE_BYTES
 
 DESIGN = {"h1": 1.0, "h2": 1.0, "h3": 1.0, "l1": 1.0, "l2": 1.0, "lam": 1.0,
-          "plate_mode": "l2", "k1": 1.0, "k2": 1.0, "free_length_ratio": 0.4}
+          "plate_mode": "l2", "k1": 1.0, "k2": 1.0, "free_length_ratio": 0.4,
+          "clearance": 0.0, "spring_law": "linear"}
 STACK = {"segments": 2, "stack_mode": "tension", "tension_left": 0.1, "tension_right": 0.0,
          "dlength_left": 0.0, "dlength_right": 0.0}
 MAP = {"map_x": "l1", "map_y": "h2", "map_resolution": 41}

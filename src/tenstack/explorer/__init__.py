@@ -3,10 +3,12 @@
 ``tenstack explore`` serves it on 127.0.0.1. Sliders (Dash's, each with its
 number box for typing a value) set the segment design (h1, h2, h3, l1 and l2
 or the taper lambda = l2/l1 of section 5), the spring stiffnesses and the
-free-length ratio of section 4, the joint angle alpha of one segment and the
+free-length ratio and the spring law of section 4, the bodies' clearance, the
+joint angle alpha of one segment and the
 two cable commands (tensions or lengths) of the stack. Every change is sent
 to the server, which computes with the library -- positions (eqs. 2-5),
-E(alpha) (eq. 11), the certified alpha_sing (section 3), the stability
+E(alpha) (eq. 11), the certified alpha_sing (section 3) and alpha_contact
+(:mod:`tenstack.analysis.contact`, at the clearance set), the stability
 verdict (section 4), the alpha_sing design-space map (the fast batch kernel)
 and the stack's equilibrium (:mod:`tenstack.statics`) -- and sends back
 plotly figures. No mathematics runs in the browser.
@@ -17,6 +19,10 @@ The modules, in the order a value flows:
 * :mod:`~tenstack.explorer.controls` -- the controls' ranges, the slider
   builder, and the named values <-> :class:`~tenstack.io.designfile.Design`
   (the one place inputs are checked);
+* :mod:`~tenstack.explorer.badges` -- the verdict badge of an equilibrium
+  (stable / stable in contact / unstable / no feasible equilibrium), pure;
+* :mod:`~tenstack.explorer.marks` -- the contact points and the short springs
+  drawn over the stack;
 * :mod:`~tenstack.explorer.views` -- a design in, figures and text out (pure,
   tested without a browser);
 * :mod:`~tenstack.explorer.layout` -- the page;
@@ -29,6 +35,7 @@ Only ``app`` (when called), ``layout`` and ``callbacks`` import Dash.
 from __future__ import annotations
 
 from tenstack.explorer.app import create_app, serve
+from tenstack.explorer.badges import Badge, equilibrium_badge, trajectory_badge
 from tenstack.explorer.controls import (
     DEFAULT_DESIGN,
     MAP_AXES,
@@ -53,6 +60,7 @@ __all__ = [
     "MAP_AXES",
     "MAP_RESOLUTION",
     "RANGES",
+    "Badge",
     "Controls",
     "SegmentView",
     "StackView",
@@ -60,9 +68,11 @@ __all__ = [
     "alpha_sing_text",
     "controls_from_design",
     "create_app",
+    "equilibrium_badge",
     "map_view",
     "parse_upload",
     "segment_view",
     "serve",
     "stack_view",
+    "trajectory_badge",
 ]

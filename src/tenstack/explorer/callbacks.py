@@ -39,8 +39,16 @@ from tenstack.explorer.controls import (
     row_style,
 )
 from tenstack.explorer.ids import ID, ROW, SLIDER
-from tenstack.explorer.layout import verdict_class
-from tenstack.explorer.views import alpha_sing_text, map_view, segment_view, stack_view
+from tenstack.explorer.layout import badge_class, verdict_class
+from tenstack.explorer.views import (
+    SegmentView,
+    alpha_contact_text,
+    alpha_sing_text,
+    map_view,
+    segment_view,
+    stack_view,
+    usable_range_text,
+)
 from tenstack.io.designfile import DesignFileError, dump_design
 
 #: The reply of a callback: a value (or dash.no_update) per named output.
@@ -60,10 +68,20 @@ def _keep(outputs: dict[str, Output], **changed: object) -> Reply:
     return {**dict.fromkeys(outputs, dash.no_update), **changed}
 
 
+def contact_texts(view: SegmentView) -> Reply:
+    """The segment card's alpha_contact and usable range (section 3's alpha_sing beside)."""
+    if view.contact is None:
+        return {"alpha_contact": "", "usable": ""}
+    return {"alpha_contact": alpha_contact_text(view.contact),
+            "usable": usable_range_text(view.alpha_sing, view.contact, view.clearance)}
+
+
 def _segment(app: dash.Dash) -> None:
     out = {"mechanism": Output(ID.mechanism_graph, "figure"),
            "energy": Output(ID.energy_graph, "figure"),
            "alpha_sing": Output(ID.alpha_sing_value, "children"),
+           "alpha_contact": Output(ID.alpha_contact_value, "children"),
+           "usable": Output(ID.usable_range_value, "children"),
            "verdict": Output(ID.stability_verdict, "children"),
            "verdict_class": Output(ID.stability_verdict, "className"),
            "readout": Output(ID.segment_readout, "children"),
@@ -80,6 +98,7 @@ def _segment(app: dash.Dash) -> None:
         mechanism, energy = view.figures
         return {"mechanism": mechanism, "energy": energy,
                 "alpha_sing": alpha_sing_text(view.alpha_sing), "verdict": view.verdict,
+                **contact_texts(view),
                 "verdict_class": verdict_class(view.stable), "readout": view.readout,
                 "error": ""}
 
@@ -140,6 +159,8 @@ def _design_file(app: dash.Dash) -> None:
     loaded = {**{n: Output(CONTROL_IDS[n], "value", allow_duplicate=True) for n in numbers},
               "plate_mode": Output(ID.plate_mode, "value"),
               "segments": Output(SLIDER["segments"], "value"),
+              "clearance": Output(SLIDER["clearance"], "value"),
+              "spring_law": Output(ID.spring_law, "value"),
               "status": Output(ID.file_status, "children", allow_duplicate=True)}
 
     @app.callback(output=loaded, inputs={"contents": Input(ID.upload_design, "contents")},
@@ -154,11 +175,15 @@ def _design_file(app: dash.Dash) -> None:
         except DesignFileError as exc:
             return _keep(loaded, status=f"not loaded: {exc}")
         c = controls_from_design(design, plate_mode=mode)
-        segments = int(clamp("segments", c.segments))
-        note = "" if segments == c.segments else \
-            f" (segments clamped to {segments}: the file asks for {c.segments})"
+        segments, clearance = int(clamp("segments", c.segments)), clamp("clearance", c.clearance)
+        notes = [f"{what} clamped to {got:g}: the file asks for {asked:g}"
+                 for what, got, asked in (("segments", segments, c.segments),
+                                          ("clearance", clearance, c.clearance))
+                 if got != asked]
+        note = f" ({'; '.join(notes)})" if notes else ""
         return {**{n: getattr(c, n) for n in numbers}, "plate_mode": mode,
-                "segments": segments, "status": f"loaded {name[:100]}{note}"}
+                "segments": segments, "clearance": clearance, "spring_law": c.spring_law,
+                "status": f"loaded {name[:100]}{note}"}
 
 
 def _stack(app: dash.Dash) -> None:
@@ -187,7 +212,7 @@ def _stack(app: dash.Dash) -> None:
         view = stack_view(design, command.segments, command.mode, command.command)
         verdict = f"{view.verdict} ({command.note})" if command.note else view.verdict
         return {"figure": view.figure, "verdict": verdict,
-                "verdict_class": verdict_class(view.stable), "readout": view.readout}
+                "verdict_class": badge_class(view.kind), "readout": view.readout}
 
 
 def register(app: dash.Dash) -> None:

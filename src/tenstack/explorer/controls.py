@@ -31,8 +31,8 @@ from tenstack.io.designfile import (
 )
 from tenstack.io.textfile import MAX_FILE_BYTES
 from tenstack.model.segment import PARAMETERS, Segment
-from tenstack.model.springs import Springs
-from tenstack.model.stack import MAX_LOAD
+from tenstack.model.springs import SPRING_LAWS, Springs
+from tenstack.model.stack import MAX_LOAD, Stack
 
 if TYPE_CHECKING:
     from dash import html
@@ -53,10 +53,12 @@ RANGES: dict[str, tuple[float, float, float]] = {
     "k2": (0.0, 5.0, 0.01),
     "free_length_ratio": (0.0, 1.0, 0.01),
     "alpha": (-90.0, 90.0, 0.1),
+    "clearance": (0.0, 0.5, 0.005),
 }
 LABELS = {"h1": "h1 (a0b0)", "h2": "h2 (b0c0)", "h3": "h3 (c0d0)", "l1": "l1 (base)",
           "l2": "l2 (platform)", "lambda": "λ = l2/l1", "k1": "k1", "k2": "k2",
-          "free_length_ratio": "free length / home length", "alpha": "α [°]"}
+          "free_length_ratio": "free length / home length", "alpha": "α [°]",
+          "clearance": "clearance c (bodies not joined)"}
 #: Slider ranges of the stack's cable commands: tensions, and length changes from home.
 STACK_RANGES: dict[str, tuple[float, float, float]] = {
     "tension": (0.0, 5.0, 0.01),
@@ -167,9 +169,11 @@ def slider(key: str, value: float, hidden: bool = False) -> html.Div:
 #: The numbers of the segment design, as :class:`SegmentControls` names them.
 SEGMENT_NUMBERS = (*PARAMETERS, "lam")
 SPRING_NUMBERS = ("k1", "k2", "free_length_ratio")
+#: The contact and spring-law controls (``[contact] clearance``, ``[springs] law``).
+CONTACT_FIELDS = ("clearance", "spring_law")
 #: The values that make the design of one segment (what most callbacks need).
 SEGMENT_FIELDS = (*SEGMENT_NUMBERS, "plate_mode")
-DESIGN_FIELDS = (*SEGMENT_NUMBERS, *SPRING_NUMBERS, "plate_mode")
+DESIGN_FIELDS = (*SEGMENT_NUMBERS, *SPRING_NUMBERS, "plate_mode", *CONTACT_FIELDS)
 STACK_FIELDS = ("segments", "stack_mode", "tension_left", "tension_right", "dlength_left",
                 "dlength_right")
 MAP_FIELDS = ("map_x", "map_y", "map_resolution")
@@ -180,6 +184,8 @@ CONTROL_IDS: Mapping[str, str] = MappingProxyType({
     "lam": SLIDER["lambda"],
     "plate_mode": ID.plate_mode,
     **{k: SLIDER[k] for k in SPRING_NUMBERS},
+    "clearance": SLIDER["clearance"],
+    "spring_law": ID.spring_law,
     "alpha_deg": SLIDER["alpha"],
     "segments": SLIDER["segments"],
     "stack_mode": ID.stack_mode,
@@ -267,11 +273,20 @@ class Controls(SegmentControls):
     free_length_ratio: float
     alpha_deg: float
     segments: int = 3
+    clearance: float = 0.0
+    spring_law: str = "linear"
 
     @classmethod
     def parse(cls, values: Mapping[str, Raw]) -> Self:
-        """The named values the browser sent (the angle 0 and 3 segments if absent)."""
+        """The named values the browser sent (the angle 0, 3 segments, clearance 0 and
+        the linear law if absent; an emptied clearance box is an error)."""
         numbers = _numbers(values, SEGMENT_NUMBERS + SPRING_NUMBERS)
+        if "clearance" in values:
+            numbers.update(_numbers(values, ("clearance",)))
+        law = values.get("spring_law", "linear")
+        if law not in SPRING_LAWS:
+            raise ValueError(f"spring law must be {' or '.join(SPRING_LAWS)}, got {law!r}"[:200])
+        assert isinstance(law, str)
         alpha = values.get("alpha_deg")
         alpha_deg = 0.0 if alpha is None else number("α", alpha)
         if abs(alpha_deg) > MAX_ALPHA_DEG:
@@ -280,12 +295,17 @@ class Controls(SegmentControls):
         seg = values.get("segments")
         segments = 3 if seg is None else _segment_count(seg)[0]
         return cls(**numbers, plate_mode=str(values.get("plate_mode")), alpha_deg=alpha_deg,
-                   segments=segments)
+                   segments=segments, spring_law=law)
 
     def design(self) -> Design:
-        """The design these controls describe; invalid values raise ValueError."""
-        springs = Springs(self.k1, self.k2, free_length_ratio=self.free_length_ratio)
-        return Design(self.segment(), springs, {"stack": {"segments": int(self.segments)}})
+        """The design these controls describe; invalid values raise ValueError (the
+        clearance checked as a stack checks it: the command line's check)."""
+        segment = self.segment()
+        springs = Springs(self.k1, self.k2, free_length_ratio=self.free_length_ratio,
+                          law=self.spring_law)
+        Stack((segment,), (springs,), self.clearance)
+        return Design(segment, springs, {"stack": {"segments": int(self.segments)}},
+                      self.clearance)
 
     @property
     def alpha(self) -> float:
@@ -306,7 +326,8 @@ def controls_from_design(design: Design, alpha_deg: float = 0.0,
     segments = count if isinstance(count, int) and not isinstance(count, bool) else 3
     return Controls(h1=s.h1, h2=s.h2, h3=s.h3, l1=s.l1, l2=s.l2, lam=s.taper,
                     plate_mode=plate_mode, k1=k.k1, k2=k.k2, free_length_ratio=float(ratio),
-                    alpha_deg=alpha_deg, segments=segments)
+                    alpha_deg=alpha_deg, segments=segments, clearance=design.clearance,
+                    spring_law=k.law)
 
 
 @dataclass(frozen=True)

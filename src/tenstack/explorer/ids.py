@@ -16,10 +16,10 @@ from dataclasses import astuple, dataclass
 from types import MappingProxyType
 
 #: The slider controls: the segment design (section 2; lambda = l2/l1 of
-#: section 5), the springs (section 4), the joint angle, the stack's number of
-#: segments and its two cable commands in either mode.
+#: section 5), the springs (section 4), the bodies' clearance, the joint angle,
+#: the stack's number of segments and its two cable commands in either mode.
 SLIDER_KEYS = ("h1", "h2", "h3", "l1", "l2", "lambda", "k1", "k2", "free_length_ratio",
-               "alpha", "segments", "tension-left", "tension-right", "dlength-left",
+               "clearance", "alpha", "segments", "tension-left", "tension-right", "dlength-left",
                "dlength-right")
 #: The sliders whose row a callback shows or hides (all but the segments').
 ROW_KEYS = tuple(k for k in SLIDER_KEYS if k != "segments")
@@ -34,6 +34,8 @@ class PageIds:
 
     # the segment design: does the user set l2, or lambda = l2/l1?
     plate_mode: str = "plate-mode"
+    # the contact and spring-law controls
+    spring_law: str = "spring-law"
     # the design file
     upload_design: str = "upload-design"
     save_design: str = "save-design"
@@ -41,6 +43,8 @@ class PageIds:
     file_status: str = "file-status"
     # singularity and stability of one segment, its drawing and E(alpha)
     alpha_sing_value: str = "alpha-sing-value"
+    alpha_contact_value: str = "alpha-contact-value"
+    usable_range_value: str = "usable-range-value"
     stability_verdict: str = "stability-verdict"
     segment_readout: str = "segment-readout"
     design_error: str = "design-error"

@@ -12,6 +12,7 @@ from typing import Any
 
 from dash import dcc, html
 
+from tenstack.explorer.badges import BadgeKind
 from tenstack.explorer.controls import (
     MAP_AXES,
     MAP_RESOLUTION,
@@ -46,6 +47,8 @@ body { margin: 0; background: #f4f5f7; font-family: '{font}', Verdana, sans-seri
 .ts-verdict { padding: 4px 8px; border-radius: 4px; color: white; display: inline-block; }
 .ts-stable { background: {stable}; }
 .ts-unstable { background: {unstable}; }
+.ts-contact { background: {contact}; }
+.ts-infeasible { background: #616161; }
 .ts-readout { font-size: 12px; color: #333; margin-top: 4px; }
 .ts-status { font-size: 12px; color: #555; margin-top: 4px; }
 .ts-error { color: {unstable}; }
@@ -61,12 +64,23 @@ def css() -> str:
 
     return (_CSS.replace("{font}", style.FONT_FAMILY).replace("{ink}", style.SPINE_COLOR)
             .replace("{accent}", style.SEGMENT_COLORS[0])
-            .replace("{stable}", style.STABLE_COLOR).replace("{unstable}", style.UNSTABLE_COLOR))
+            .replace("{stable}", style.STABLE_COLOR).replace("{unstable}", style.UNSTABLE_COLOR)
+            .replace("{contact}", CONTACT_COLOR))
 
 
 def verdict_class(stable: bool) -> str:
     """The class of a verdict badge: green when stable, red otherwise."""
     return "ts-verdict " + ("ts-stable" if stable else "ts-unstable")
+
+
+#: A stable equilibrium in contact: a darker green than a free one's.
+CONTACT_COLOR = "#00695c"
+
+
+def badge_class(kind: BadgeKind) -> str:
+    """The class of a :class:`~tenstack.explorer.badges.Badge`: green when stable
+    (teal in contact), red when unstable, grey without a feasible equilibrium."""
+    return "ts-verdict ts-" + kind
 
 
 def _card(title: str, *children: Any, **kw: Any) -> html.Div:
@@ -93,6 +107,20 @@ def _springs_card(start: Controls) -> html.Div:
         "Springs (section 4)",
         slider("k1", start.k1), slider("k2", start.k2),
         slider("free_length_ratio", start.free_length_ratio),
+        html.Label("spring law", htmlFor=ID.spring_law, className="ts-label"),
+        dcc.RadioItems(id=ID.spring_law, value=start.spring_law, inline=True,
+                       options=[{"label": " linear (eq. 11) ", "value": "linear"},
+                                {"label": " tension-only (slack below l0)",
+                                 "value": "tension-only"}]),
+    )
+
+
+def _contact_card(start: Controls) -> html.Div:
+    return _card(
+        "Contact (not in the paper)",
+        slider("clearance", clamp("clearance", start.clearance)),
+        html.Div("bodies may not pass through each other; those not joined keep c apart "
+                 "(plate and link thickness)", className="ts-status"),
     )
 
 
@@ -114,9 +142,12 @@ def _result_card() -> html.Div:
         "Singularity and stability (sections 3-4)",
         html.Div([
             html.Div(["α_sing = ", html.Span(id=ID.alpha_sing_value, className="ts-value")]),
+            html.Div(["α_contact = ", html.Span(id=ID.alpha_contact_value,
+                                                className="ts-value")]),
             html.Span(id=ID.stability_verdict, className="ts-verdict"),
         ], style={"display": "flex", "gap": "24px", "alignItems": "center",
                   "flexWrap": "wrap"}),
+        html.Div(id=ID.usable_range_value, className="ts-readout"),
         html.Div(id=ID.segment_readout, className="ts-readout"),
         html.Div(id=ID.design_error, className="ts-status ts-error"),
     )
@@ -176,7 +207,8 @@ def page(start: Controls) -> html.Div:
                   html.Span("stacked planar tensegrity mechanism · every number is computed "
                             "by the tenstack library on this machine")], className="ts-header"),
         html.Div(className="ts-main", children=[
-            html.Div([_design_card(start), _springs_card(start), _file_card()],
+            html.Div([_design_card(start), _springs_card(start), _contact_card(start),
+                      _file_card()],
                      className="ts-side"),
             html.Div([_result_card(), _segment_card(start),
                       html.Div([_map_card(), _stack_card(start)], className="ts-grid")],

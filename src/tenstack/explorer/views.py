@@ -17,11 +17,15 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from tenstack.analysis.contact import ContactAngle, alpha_contact, usable_range
 from tenstack.analysis.energy import energy, energy_report
 from tenstack.batch.alpha_sing import alpha_sing
+from tenstack.explorer.badges import BadgeKind, trajectory_badge
 from tenstack.explorer.controls import LINKED_AXES, MAP_AXES, MAP_RESOLUTION, RANGES
+from tenstack.explorer.marks import law_text, mark_stack
 from tenstack.io.designfile import Design
 from tenstack.model.segment import PARAMETERS, Segment
+from tenstack.statics.contacts import Contact
 
 if TYPE_CHECKING:
     import plotly.graph_objects as go
@@ -39,6 +43,15 @@ class SegmentView:
     stable: bool
     readout: str
     figures: tuple[go.Figure, go.Figure]  # mechanism, energy
+    #: the first contact of the segment's bodies (certified), at the design's clearance
+    contact: ContactAngle | None = None
+    #: min(alpha_sing, alpha_contact): how far the segment really bends
+    usable: float = float("nan")
+    clearance: float = 0.0
+
+
+#: A segment's own bodies for people (:func:`tenstack.kinematics.bodies.segment_bodies`).
+SEGMENT_BODIES = {"base": "base plate", "spine": "spine", "plate": "moving plate"}
 
 
 def alpha_sing_text(alpha_sing_rad: float) -> str:
@@ -46,13 +59,32 @@ def alpha_sing_text(alpha_sing_rad: float) -> str:
     return f"{math.degrees(alpha_sing_rad):.4f}° ({alpha_sing_rad:.6f} rad)"
 
 
+def alpha_contact_text(contact: ContactAngle) -> str:
+    """alpha_contact for display, with the bodies that touch there."""
+    if not contact.bodies[0]:
+        return f"none for |α| < 180° ({contact.feature})"
+    a, b = (SEGMENT_BODIES.get(n, n) for n in contact.bodies)
+    return (f"{math.degrees(contact.alpha):.4f}° ({contact.alpha:.6f} rad): {a} and {b} "
+            f"touch, {contact.feature}")
+
+
+def usable_range_text(alpha_sing_rad: float, contact: ContactAngle, clearance: float) -> str:
+    """The usable range min(alpha_sing, alpha_contact), and which limit it is."""
+    usable = usable_range(alpha_sing_rad, contact)
+    which = "α_contact" if contact.alpha < alpha_sing_rad else "α_sing"
+    return (f"usable range = min(α_sing, α_contact) = {math.degrees(usable):.4f}° "
+            f"({usable:.6f} rad, {which})  ·  clearance c = {clearance:g}")
+
+
 def segment_view(design: Design, alpha: float) -> SegmentView:
-    """Mechanism and E(alpha) figures, alpha_sing and the verdict (sections 2-4)."""
+    """Mechanism and E(alpha) figures, alpha_sing, alpha_contact at the design's
+    clearance, the usable range and the verdict (sections 2-4)."""
     from tenstack.plotting import plotly as pp
 
     seg, springs = design.segment, design.springs
     report = energy_report(seg, springs)
     a_s = report.alpha_sing
+    contact = alpha_contact(seg, design.clearance)
     if report.stable_up_to_singularity:
         verdict, stable = "stable from the home pose up to ±α_sing", True
     elif report.home == "stable":
@@ -64,9 +96,36 @@ def segment_view(design: Design, alpha: float) -> SegmentView:
     rho1, rho2 = float(seg.rho(alpha, 1)), float(seg.rho(alpha, 2))
     readout = (f"α = {math.degrees(alpha):.2f}°  ·  E = {float(energy(seg, springs, alpha)):.5g}"
                f"  ·  ρ1 = {rho1:.4f}  ·  ρ2 = {rho2:.4f}  ·  l0 = {report.free_length:.4f}"
-               + ("  ·  beyond the singular limit" if beyond else ""))
-    figs = (pp.mechanism_figure(seg, alpha, a_s), pp.energy_figure(seg, springs, alpha, a_s))
-    return SegmentView(a_s, verdict, stable, readout, figs)
+               f"  ·  {springs.law} springs"
+               + ("  ·  beyond the singular limit" if beyond else "")
+               + ("  ·  beyond the contact limit: the bodies pass through each other"
+                  if abs(alpha) > contact.alpha else ""))
+    energy_fig = pp.energy_figure(seg, springs, alpha, a_s)
+    add_contact_limits(energy_fig, contact)
+    figs = (pp.mechanism_figure(seg, alpha, a_s), energy_fig)
+    return SegmentView(a_s, verdict, stable, readout, figs, contact,
+                       usable_range(a_s, contact), design.clearance)
+
+
+#: The name of the energy figure's trace at +-alpha_contact.
+CONTACT_LIMITS_TRACE = "contact limits"
+
+
+def add_contact_limits(fig: go.Figure, contact: ContactAngle) -> None:
+    """Vertical lines at +-alpha_contact on E(alpha) (degrees), if the bodies touch."""
+    import plotly.graph_objects as go
+
+    from tenstack.plotting import style
+
+    if not contact.bodies[0]:
+        return
+    curve = next(t for t in fig.data if t.name == "E")
+    lo, hi = float(np.nanmin(curve.y)), float(np.nanmax(curve.y))
+    d = math.degrees(contact.alpha)
+    fig.add_trace(go.Scatter(x=[-d, -d, None, d, d], y=[lo, hi, None, lo, hi],
+                             name=CONTACT_LIMITS_TRACE, mode="lines",
+                             line={"color": style.ACCENT, "width": 1.2, "dash": "dashdot"},
+                             hovertemplate=f"α_contact = ±{d:.4f}°<extra></extra>"))
 
 
 def _axis_values(name: str, n: int) -> NDArray[np.float64]:
@@ -126,6 +185,10 @@ class StackView:
     readout: str
     tip: tuple[float, float, float] | None
     alphas: tuple[float, ...] | None
+    #: the verdict's kind (:class:`~tenstack.explorer.badges.Badge`), for its colour
+    kind: BadgeKind = "infeasible"
+    #: the contacts of the equilibrium shown (marked in ``figure``)
+    contacts: tuple[Contact, ...] = ()
 
 
 def stack_view(design: Design, segments: int, mode: str, command: tuple[float, float]
@@ -143,7 +206,8 @@ def stack_view(design: Design, segments: int, mode: str, command: tuple[float, f
     from tenstack.model.stack import Stack, segment_names
     from tenstack.plotting import plotly as pp
 
-    stack = Stack.regular(design.segment, int(segments), design.springs)
+    stack = Stack.regular(design.segment, int(segments), design.springs,
+                          clearance=design.clearance)
     home = cable_lengths(stack, np.zeros(stack.n))
     u = np.asarray(command, dtype=float)
     if mode == "tension":
@@ -158,7 +222,7 @@ def stack_view(design: Design, segments: int, mode: str, command: tuple[float, f
                 ) -> StackView:
         """The stack drawn at home, saying why there is no equilibrium to show."""
         fig = pp.stack_figure(stack, np.zeros(stack.n), tip_path=path, title=title)
-        return StackView(fig, verdict, False, home_text, None, None)
+        return StackView(fig, verdict, False, home_text, None, None, "infeasible")
 
     s = np.linspace(0.0, 1.0, STACK_PATH_STEPS)[:, None]
     if design.springs.k1 == 0 and design.springs.k2 == 0:
@@ -175,13 +239,15 @@ def stack_view(design: Design, segments: int, mode: str, command: tuple[float, f
         return at_home("Stack: statics failed", f"statics failed: {exc}")
     ok = np.asarray(traj.ok, dtype=bool)
     path = np.asarray(traj.tips)[ok, :2]
+    verdict = trajectory_badge(traj)
     if not ok[-1]:
-        return at_home("Stack: no equilibrium for this command",
-                       f"no equilibrium: {traj.reason}", path)
+        return at_home("Stack: no equilibrium for this command", verdict.text, path)
     a = np.asarray(traj.alphas[-1], dtype=float)
     tip = np.asarray(traj.tips[-1], dtype=float)
-    stable = bool(traj.stable[-1])
-    fig = pp.stack_figure(stack, a, tip_path=path, title="Stack (to scale), tip path from rest")
+    contacts = traj.contacts[-1] if traj.contacts else ()
+    fig = pp.stack_figure(stack, a, tip_path=path, title="Stack (to scale), tip path from "
+                          f"rest · {law_text(stack)} springs")
+    mark_stack(fig, stack, a, contacts, traj.short_springs[-1])
     names = segment_names(stack.n)
     limits = [singularities(seg).alpha_sing for seg in stack.segments]  # section 3
     angles = ", ".join(f"α{names[i]} = {math.degrees(v):.2f}°"
@@ -191,9 +257,10 @@ def stack_view(design: Design, segments: int, mode: str, command: tuple[float, f
     tip = tip + 0.0  # no "-0.0000" on display
     readout = (f"tip x = {tip[0]:.4f}, y = {tip[1]:.4f}, θ = {math.degrees(tip[2]):.2f}°  ·  "
                f"{angles}  ·  tensions {ten[0]:.4g}, {ten[1]:.4g}  ·  cable lengths "
-               f"{lens[0]:.4f}, {lens[1]:.4f} (home {home[0]:.4f}, {home[1]:.4f})")
+               f"{lens[0]:.4f}, {lens[1]:.4f} (home {home[0]:.4f}, {home[1]:.4f})  ·  "
+               f"min clearance {float(traj.min_clearance[-1]) + 0.0:.4g}")
     snaps = len(traj.snaps)
-    verdict = ("stable equilibrium" if stable else "unstable equilibrium") + (
-        f", {snaps} snap-through(s) on the way" if snaps else "")
-    return StackView(fig, verdict, stable, readout, (float(tip[0]), float(tip[1]),
-                                                      float(tip[2])), tuple(float(v) for v in a))
+    text = verdict.text + (f", {snaps} snap-through(s) on the way" if snaps else "")
+    return StackView(fig, text, verdict.stable, readout,
+                     (float(tip[0]), float(tip[1]), float(tip[2])), tuple(float(v) for v in a),
+                     verdict.kind, tuple(contacts))
