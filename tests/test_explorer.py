@@ -462,6 +462,39 @@ def test_cli_explore_serves_on_localhost(tmp_path):
     finally:
         proc.terminate()
         proc.wait(timeout=10)
+    # one calm line, no development-server banner, no access log of the requests
+    assert "a local server for this machine only; Ctrl-C stops it" in first
+    assert proc.stdout.read() == "" and proc.stderr.read() == ""
+
+
+def test_the_server_prints_nothing_and_leaves_logging_alone(capfd):
+    """No Flask/werkzeug banner or access lines, and no logging configured on the way."""
+    import logging
+    import urllib.request
+
+    from tenstack.explorer.app import make_server
+
+    werkzeug_log = logging.getLogger("werkzeug")
+    before = (werkzeug_log.level, list(werkzeug_log.handlers), list(logging.root.handlers))
+    srv = make_server(None, 0)
+    thread = threading.Thread(target=srv.serve_forever, daemon=True)
+    thread.start()
+    try:
+        for path in ("", "_dash-layout", "no-such-page"):
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{srv.server_port}/{path}",
+                                            timeout=10) as r:
+                    assert r.status == 200
+            except urllib.error.HTTPError as exc:
+                assert exc.code == 404 and path == "no-such-page"
+    finally:
+        srv.shutdown()
+        thread.join(timeout=10)
+        srv.server_close()
+    out, err = capfd.readouterr()
+    assert out == "" and err == ""
+    assert (werkzeug_log.level, list(werkzeug_log.handlers), list(logging.root.handlers)) \
+        == before
 
 
 @pytest.mark.parametrize("args, message", [

@@ -166,7 +166,9 @@ def explore_cmd(
     except OSError as exc:
         raise ValueError(f"cannot serve on 127.0.0.1:{port}: {exc.strerror}") from None
     url = f"http://127.0.0.1:{server.server_port}/"
-    typer.echo(f"tenstack explorer on {url}  (Ctrl-C stops it)")
+    # one calm line instead of a web framework's development-server warning
+    typer.echo(f"tenstack explorer on {url}  (a local server for this machine only; "
+               "Ctrl-C stops it)")
     if not no_browser:
         threading.Timer(1.0, webbrowser.open, args=(url,)).start()
     try:

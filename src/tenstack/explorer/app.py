@@ -8,10 +8,19 @@ rebinding) and post requests: they carry that site's name as ``Host``, so
 every request whose Host is not ``127.0.0.1``, ``localhost`` or the bound
 address is refused (421). Request bodies are capped (:data:`MAX_REQUEST_BYTES`,
 413 beyond), and each callback caps the work a value may ask for.
+
+The server is werkzeug's threaded WSGI server, made here (never through
+``app.run``/``run_simple``, which print Flask's development-server banner): a
+local tool for one user, where that warning is noise. Its access log (a line
+per request on stderr) is dropped by the request handler itself, so no
+logging configuration is touched; what werkzeug reports as an error goes to
+the ``tenstack.explorer.server`` logger, configured by whoever runs it. The
+command line says in one line what the server is (``tenstack explore``).
 """
 
 from __future__ import annotations
 
+import logging
 from typing import TYPE_CHECKING, Any
 
 from tenstack.explorer.controls import DEFAULT_DESIGN, controls_from_design
@@ -26,6 +35,8 @@ if TYPE_CHECKING:
 MAX_REQUEST_BYTES = 2 * MAX_FILE_BYTES + (256 << 10)
 #: The host names a request may give besides the bound address.
 LOCAL_HOSTS = ("127.0.0.1", "localhost")
+#: Where the server's own errors go (never its access lines).
+SERVER_LOG = logging.getLogger("tenstack.explorer.server")
 
 
 def create_app(design: Design | None = None, hosts: tuple[str, ...] = LOCAL_HOSTS
@@ -74,10 +85,33 @@ def host_name(host: str) -> str:
     return h.rsplit(":", 1)[0] if h.count(":") == 1 else h
 
 
+def quiet_request_handler() -> Any:
+    """werkzeug's request handler without its access log (see the module's docstring).
+
+    werkzeug writes each request line through its own logger, which it
+    configures on first use (a handler on stderr, level INFO): a process-wide
+    change this handler never triggers.
+    """
+    from werkzeug.serving import WSGIRequestHandler
+
+    class QuietRequestHandler(WSGIRequestHandler):
+        def log_request(self, code: int | str = "-", size: int | str = "-") -> None:
+            return None  # the access line: noise for a local tool
+
+        def log(self, type: str, message: str, *args: Any) -> None:
+            if type != "info":
+                SERVER_LOG.log(logging.ERROR if type == "error" else logging.WARNING,
+                               "%s: %s", self.address_string(), message % args if args
+                               else message)
+
+    return QuietRequestHandler
+
+
 def make_server(design: Design | None = None, port: int = 8050,
                 host: str = "127.0.0.1") -> Any:
     """A threaded WSGI server of the explorer, bound now (port 0: a free one;
-    read it back as ``server.server_port``). ``OSError`` if it cannot bind."""
+    read it back as ``server.server_port``). ``OSError`` if it cannot bind.
+    It prints nothing (no banner, no access log)."""
     import socket
 
     from werkzeug.serving import make_server as werkzeug_server
@@ -89,7 +123,8 @@ def make_server(design: Design | None = None, port: int = 8050,
         sock.bind((host, port))
         sock.listen(128)
         app = create_app(design, hosts=tuple(dict.fromkeys((*LOCAL_HOSTS, host))))
-        server = werkzeug_server(host, port, app.server, threaded=True, fd=sock.fileno())
+        server = werkzeug_server(host, port, app.server, threaded=True, fd=sock.fileno(),
+                                 request_handler=quiet_request_handler())
         server.server_port = int(server.socket.getsockname()[1])  # set by bind, not by fd
         return server
     finally:
