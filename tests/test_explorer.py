@@ -208,7 +208,7 @@ def _text(driver, element_id: str) -> str:
     return driver.find_element("id", element_id).text
 
 
-SLIDERS = 15  # design 6, springs 3, alpha, segments, stack commands 4
+SLIDERS = 16  # design 6, springs 3, clearance, alpha, segments, stack commands 4
 
 
 def _open(driver, url: str) -> str:
@@ -235,10 +235,10 @@ def _trace(driver, graph: str, name: str) -> dict:
 
 
 def _set_number(driver, slider_id: str, value: str) -> None:
-    """Type a value into a slider's number box (Dash 4 sliders have one) and leave it."""
+    """Type a value into a slider's number box (the page's own, ``<key>-box``) and leave it."""
     from selenium.webdriver.common.keys import Keys
 
-    box = driver.find_element("css selector", f"#{slider_id} input")
+    box = driver.find_element("id", slider_id.removesuffix("-slider") + "-box")
     box.send_keys(Keys.CONTROL, "a")
     box.send_keys(value)
     box.send_keys(Keys.TAB)
@@ -300,6 +300,28 @@ def test_browser_number_boxes_set_design_and_alpha(server, browser):
     mark = _wait(browser, lambda d: (t := _trace(d, "map-graph", "current design"))
                  and abs(t["x"][0] - 2.5) < 1e-12 and t)
     assert mark["y"][0] == 1.0  # default axes: x = l1, y = h2
+
+
+@pytest.mark.browser
+@needs_browser
+def test_browser_a_typed_value_out_of_range_is_clamped_and_said(server, browser):
+    from selenium.webdriver.common.keys import Keys
+
+    first = _open(browser, server)
+    _set_number(browser, "h2-slider", "-1")
+    note = _wait(browser, lambda d: _text(d, "h2-note") or False)
+    assert note == "h2 = -1 is outside [0, 3]: set to 0"
+    _wait(browser, lambda d: _slider_values(d)["h2-slider"] == 0.0)
+    # the design drawn is h2 = 0: c0 on b0 (its alpha_sing is the same 45 deg)
+    _wait(browser, lambda d: (t := _trace(d, "mechanism-graph", "spine"))
+          and abs(t["y"][2] - 1.0) < 1e-12)
+    assert _text(browser, "alpha-sing-value") == first == alpha_sing_text(
+        singularities(Segment(1.0, 0.0, 1.0, 1.0, 1.0)).alpha_sing)
+    assert browser.find_element("id", "h2-box").get_attribute("value") == "-1"
+    # moving the slider puts its value in the box and clears the note
+    browser.find_element("css selector", "#h2-slider [role=slider]").send_keys(Keys.END)
+    _wait(browser, lambda d: d.find_element("id", "h2-box").get_attribute("value") == "3")
+    _wait(browser, lambda d: _text(d, "h2-note") == "")
 
 
 @pytest.mark.browser

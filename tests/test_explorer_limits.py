@@ -239,3 +239,96 @@ def test_ctrl_c_stops_the_server_while_a_callback_computes(tmp_path):
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+
+
+# ---------------------------------------------------------------- typed values
+
+
+def _typed(app, key: str, box: object, slider: object) -> dict:
+    """POST the callback of slider ``key``'s number box (the page's own box)."""
+    from tenstack.explorer.ids import BOX, SLIDER
+
+    cb = next(c for c in app._callback_list if [d["id"] for d in c["inputs"]] == [BOX[key]])
+    outs = cb["output"].strip(".").split("...")
+    body = {"output": cb["output"],
+            "outputs": [{"id": o.split(".")[0], "property": o.split(".")[1].split("@")[0]}
+                        for o in outs],
+            "inputs": [dict(cb["inputs"][0], value=box)],
+            "state": [dict(cb["state"][0], value=slider)],
+            "changedPropIds": [f"{BOX[key]}.value"]}
+    assert cb["state"][0]["id"] == SLIDER[key]
+    return response(app.server.test_client().post("/_dash-update-component", json=body,
+                                                  headers={"Host": "127.0.0.1"}))
+
+
+def test_a_typed_h2_of_minus_one_is_clamped_to_zero_and_the_page_says_so(app):
+    got = _typed(app, "h2", -1, 1.0)
+    assert got["h2-slider"]["value"] == 0.0
+    assert got["h2-note"]["children"] == "h2 = -1 is outside [0, 3]: set to 0"
+    # a value in range is taken as typed, not rounded to the slider's steps
+    got = _typed(app, "h2", 1.234, 1.0)
+    assert got["h2-slider"]["value"] == 1.234 and got["h2-note"]["children"] == ""
+
+
+def test_every_slider_says_when_a_typed_value_is_clamped(app):
+    """Every numeric input of the page: below and above its range, clamped and said."""
+    from tenstack.explorer.controls import SLIDERS, typed_value
+    from tenstack.explorer.ids import SLIDER_KEYS
+
+    assert set(SLIDERS) == set(SLIDER_KEYS)
+    for key, spec in SLIDERS.items():
+        span = spec.hi - spec.lo
+        for typed, end in ((spec.lo - 1, spec.lo), (spec.hi + 1, spec.hi)):
+            value, note = typed_value(key, typed)
+            assert value == end and f"= {typed:g} is outside [{spec.lo:g}, {spec.hi:g}]: " \
+                f"set to {end:g}" in note, (key, typed, note)
+            got = _typed(app, key, typed, (spec.lo + spec.hi) / 2)
+            assert got[f"{key}-slider"]["value"] == end
+            assert got[f"{key}-note"]["children"] == note
+        inside = spec.lo + span / 4 if key != "segments" else 2
+        assert typed_value(key, inside) == (inside, "")
+
+
+@pytest.mark.parametrize("typed, note", [
+    (None, "h1: type a number"), ("", "h1: type a number"), ("x", "h1 must be a number"),
+    (float("inf"), "h1 must be finite"), ([1], "h1 must be a number"),
+])
+def test_a_typed_value_that_is_not_a_number_sets_nothing(app, typed, note):
+    got = _typed(app, "h1", typed, 1.0)
+    assert "h1-slider" not in got  # the slider keeps its value
+    assert got["h1-note"]["children"].startswith(note)
+
+
+def test_segments_typed_must_be_whole(app):
+    got = _typed(app, "segments", 2.5, 3)
+    assert "segments-slider" not in got
+    assert "segments must be a whole number" in got["segments-note"]["children"]
+    assert _typed(app, "segments", 40, 3)["segments-slider"]["value"] == MAX_SEGMENTS
+
+
+def test_a_moved_slider_puts_its_value_in_the_box_unless_the_box_made_it(app):
+    from tenstack.explorer.ids import BOX, SLIDER
+
+    cb = next(c for c in app._callback_list if [d["id"] for d in c["inputs"]] == [SLIDER["h2"]]
+              and c["output"].startswith(f"..{BOX['h2']}."))
+
+    def moved(slider, box):
+        body = {"output": cb["output"], "outputs": [{"id": BOX["h2"], "property": "value"}],
+                "inputs": [dict(cb["inputs"][0], value=slider)],
+                "state": [dict(cb["state"][0], value=box)],
+                "changedPropIds": [f"{SLIDER['h2']}.value"]}
+        return response(app.server.test_client().post(
+            "/_dash-update-component", json=body, headers={"Host": "127.0.0.1"}))
+
+    assert moved(2.0, 1.0) == {"h2-box": {"value": 2.0}}  # dragged: the box follows
+    assert moved(0.0, -1) == {}  # the box's -1 made the 0: it stays, beside its note
+    assert moved(1.5, None) == {"h2-box": {"value": 1.5}}
+
+
+def test_an_uploaded_clearance_beyond_the_slider_is_clamped_and_said(app):
+    got = response(post(app, "upload-design", {"upload-design": _upload(
+        SEG + "[contact]\nclearance = 2.0\n[springs]\nlaw = \"tension-only\"\n")},
+        state={"upload-design": "d.toml"}))
+    assert got["clearance-slider"]["value"] == 0.5
+    assert got["spring-law"]["value"] == "tension-only"
+    assert "clearance clamped to 0.5: the file asks for 2" in got["file-status"]["children"]

@@ -1,7 +1,8 @@
 """Interactive design explorer in the browser (Dash + Plotly), local only.
 
-``tenstack explore`` serves it on 127.0.0.1. Sliders (Dash's, each with its
-number box for typing a value) set the segment design (h1, h2, h3, l1 and l2
+``tenstack explore`` serves it on 127.0.0.1. Sliders, each with a number box
+for typing a value (one outside the slider's range is clamped, and the page
+says so), set the segment design (h1, h2, h3, l1 and l2
 or the taper lambda = l2/l1 of section 5), the spring stiffnesses and the
 free-length ratio and the spring law of section 4, the bodies' clearance, the
 joint angle alpha of one segment and the

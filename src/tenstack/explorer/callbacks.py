@@ -37,8 +37,9 @@ from tenstack.explorer.controls import (
     controls_from_design,
     parse_upload,
     row_style,
+    typed_value,
 )
-from tenstack.explorer.ids import ID, ROW, SLIDER
+from tenstack.explorer.ids import BOX, ID, NOTE, ROW, SLIDER, SLIDER_KEYS
 from tenstack.explorer.layout import badge_class, verdict_class
 from tenstack.explorer.views import (
     SegmentView,
@@ -215,7 +216,38 @@ def _stack(app: dash.Dash) -> None:
                 "verdict_class": badge_class(view.kind), "readout": view.readout}
 
 
+def _number_box(app: dash.Dash, key: str) -> None:
+    """Slider ``key`` and its number box show one value; a typed value the slider
+    cannot take is clamped and its note says so (:func:`typed_value`).
+
+    A box showing what it was typed as (-1 beside a slider at 0, the note
+    saying why) is left as it is; a slider moved otherwise (dragged, a file
+    loaded) puts its value in the box, which clears the note.
+    """
+    typed = {"slider": Output(SLIDER[key], "value", allow_duplicate=True),
+             "note": Output(NOTE[key], "children")}
+
+    @app.callback(output=typed, inputs={"box": Input(BOX[key], "value")},
+                  state={"slider": State(SLIDER[key], "value")}, prevent_initial_call=True)
+    def box_typed(box: Raw, slider: Raw) -> Reply:
+        value, note = typed_value(key, box)
+        if value is None:
+            return _keep(typed, note=note)
+        return {"slider": dash.no_update if value == slider else value, "note": note}
+
+    moved = {"box": Output(BOX[key], "value")}
+
+    @app.callback(output=moved, inputs={"slider": Input(SLIDER[key], "value")},
+                  state={"box": State(BOX[key], "value")}, prevent_initial_call=True)
+    def slider_moved(slider: Raw, box: Raw) -> Reply:
+        if typed_value(key, box)[0] == slider:
+            return _keep(moved)
+        return {"box": slider}
+
+
 def register(app: dash.Dash) -> None:
     """Wire every control of the page (:mod:`tenstack.explorer.layout`) to its views."""
     for wire in (_segment, _map, _plate_mode, _design_file, _stack):
         wire(app)
+    for key in SLIDER_KEYS:
+        _number_box(app, key)

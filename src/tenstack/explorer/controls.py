@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Literal, Self, TypedDict
 
-from tenstack.explorer.ids import ID, ROW, SLIDER
+from tenstack.explorer.ids import BOX, ID, NOTE, ROW, SLIDER
 from tenstack.io.designfile import (
     Design,
     DesignFileError,
@@ -146,10 +146,12 @@ class _SliderProps(TypedDict, total=False):
 
 
 def slider(key: str, value: float, hidden: bool = False) -> html.Div:
-    """The row of slider ``key``: its label and the slider at ``value``.
+    """The row of slider ``key``: its label, the slider at ``value``, its number box
+    and the note saying what was done with a typed value (:func:`typed_value`).
 
-    Dash 4's slider draws its own number box beside the track, so the row
-    has no separate input.
+    The number box is the page's own, not Dash's (``allow_direct_input=False``):
+    Dash's box moves a typed value into the slider's range and onto its steps
+    in the browser, without a word; this one sends what was typed to the server.
     """
     from dash import dcc, html
 
@@ -158,10 +160,40 @@ def slider(key: str, value: float, hidden: bool = False) -> html.Div:
     extra = _SliderProps(updatemode="mouseup") if spec.on_release else _SliderProps()
     row = _RowProps(id=ROW[key], style=row_style(not hidden)) if spec.hideable else _RowProps()
     return html.Div([
-        html.Label(spec.label, htmlFor=SLIDER[key], className="ts-label"),
+        html.Label(spec.label, htmlFor=BOX[key], className="ts-label"),
         dcc.Slider(id=SLIDER[key], min=spec.lo, max=spec.hi, step=spec.step, value=value,
-                   marks=dict(spec.marks), **extra),
+                   marks=dict(spec.marks), allow_direct_input=False, **extra),
+        dcc.Input(id=BOX[key], type="number", value=value, debounce=True, step="any",
+                  className="ts-box"),
+        html.Div(id=NOTE[key], className="ts-note"),
     ], className="ts-row", **row)
+
+
+def _short_name(key: str) -> str:
+    return {"lambda": "λ", "alpha": "α", "free_length_ratio": "free length ratio"}.get(
+        key, key.replace("-", " "))
+
+
+def typed_value(key: str, raw: object) -> tuple[float | None, str]:
+    """What a value typed into slider ``key``'s box sets: (value, note for the page).
+
+    A number within the slider's range is taken as typed (not rounded to the
+    slider's steps); one outside is clamped to the range and the note says so
+    (e.g. "h2 = -1 is outside [0, 3]: set to 0"); the number of segments must
+    be whole. Anything else sets nothing (None) and the note says why.
+    """
+    spec = SLIDERS[key]
+    name = _short_name(key)
+    if raw is None or raw == "":
+        return None, f"{name}: type a number"
+    try:
+        n = float(whole(name, raw)) if key == "segments" else number(name, raw)
+    except ValueError as exc:
+        return None, str(exc)
+    v = int(clamp(key, n)) if key == "segments" else clamp(key, n)
+    if v != n:
+        return v, f"{name} = {n:g} is outside [{spec.lo:g}, {spec.hi:g}]: set to {v:g}"
+    return v, ""
 
 
 # ---------------------------------------------------------------- values

@@ -4,9 +4,11 @@ The strings are the page's contract with the browser (and with the browser
 tests, which find elements by them): changing one changes the page. Layout
 and callbacks take every id from here and never spell one out.
 
-Each slider control ``key`` has the id ``SLIDER[key]`` (``"<key>-slider"``);
-the rows a callback can hide also have ``ROW[key]`` (``"<key>-row"``). The
-page's other components are the fields of :data:`ID`.
+Each slider control ``key`` has the id ``SLIDER[key]`` (``"<key>-slider"``),
+its number box ``BOX[key]`` (``"<key>-box"``, for typing a value) and the line
+saying what was done with a typed value ``NOTE[key]`` (``"<key>-note"``); the
+rows a callback can hide also have ``ROW[key]`` (``"<key>-row"``). The page's
+other components are the fields of :data:`ID`.
 """
 
 from __future__ import annotations
@@ -26,6 +28,8 @@ ROW_KEYS = tuple(k for k in SLIDER_KEYS if k != "segments")
 
 SLIDER: Mapping[str, str] = MappingProxyType({k: f"{k}-slider" for k in SLIDER_KEYS})
 ROW: Mapping[str, str] = MappingProxyType({k: f"{k}-row" for k in ROW_KEYS})
+BOX: Mapping[str, str] = MappingProxyType({k: f"{k}-box" for k in SLIDER_KEYS})
+NOTE: Mapping[str, str] = MappingProxyType({k: f"{k}-note" for k in SLIDER_KEYS})
 
 
 @dataclass(frozen=True)
@@ -69,7 +73,9 @@ ID = PageIds()
 
 def all_ids() -> frozenset[str]:
     """Every id of the page (the layout holds each exactly once)."""
-    return frozenset((*astuple(ID), *SLIDER.values(), *ROW.values()))
+    return frozenset((*astuple(ID), *SLIDER.values(), *ROW.values(), *BOX.values(),
+                      *NOTE.values()))
 
 
-__all__ = ["ID", "ROW", "ROW_KEYS", "SLIDER", "SLIDER_KEYS", "PageIds", "all_ids"]
+__all__ = ["BOX", "ID", "NOTE", "ROW", "ROW_KEYS", "SLIDER", "SLIDER_KEYS", "PageIds",
+           "all_ids"]

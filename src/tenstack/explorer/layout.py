@@ -41,7 +41,12 @@ body { margin: 0; background: #f4f5f7; font-family: '{font}', Verdana, sans-seri
            padding: 8px 12px; }
 .ts-card-title { font-size: 13px; margin: 2px 0 6px; text-transform: uppercase;
                  letter-spacing: .04em; color: #666; }
-.ts-row { margin-bottom: 4px; }
+.ts-row { margin-bottom: 4px; display: grid; grid-template-columns: 1fr 72px;
+          column-gap: 6px; align-items: center; }
+.ts-row > .ts-label, .ts-row > .ts-note { grid-column: 1 / -1; }
+.ts-box { width: 68px; font-size: 12px; padding: 2px 3px; }
+.ts-note { font-size: 11px; color: {unstable}; }
+.ts-note:empty { display: none; }
 .ts-label { font-size: 12px; color: #444; }
 .ts-value { font-size: 20px; font-weight: bold; color: {accent}; }
 .ts-verdict { padding: 4px 8px; border-radius: 4px; color: white; display: inline-block; }
