@@ -31,6 +31,7 @@ from tenstack.explorer.controls import Controls, controls_from_design
 from tenstack.explorer.marks import CONTACTS_TRACE, SHORT_SPRINGS_TRACE
 from tenstack.explorer.views import (
     CONTACT_LIMITS_TRACE,
+    FIRST_CONTACT_TRACE,
     alpha_contact_text,
     segment_view,
     stack_view,
@@ -201,6 +202,22 @@ def test_the_segment_panel_shows_alpha_contact_beside_alpha_sing():
         usable_range_text(tv.alpha_sing, tv.contact, 0.1)
     assert "beyond the contact limit" in tv.readout
     assert "beyond the singular limit" not in tv.readout
+    assert tv.verdict.endswith("; the bodies touch first, at ±α_contact")
+    assert "touch first" not in view.verdict  # the unit design: alpha_sing comes first
+
+
+@pytest.mark.parametrize("side", [1, -1])
+def test_the_mechanism_marks_where_the_bodies_first_touch(side):
+    seg = Segment(0.5, 1.0, 0.5, 2.0, 1.0)
+    ca = alpha_contact(seg)
+    assert ca.feature == "d1 on a1a2"
+    view = segment_view(Design(seg, Springs()), side * 0.3)
+    mark = _trace(view.figures[0], FIRST_CONTACT_TRACE)
+    # the moving plate's corner (d1, mirrored: d2) on the base plate at +-alpha_contact
+    corner = seg.points(side * ca.alpha)["d1" if side > 0 else "d2"]
+    np.testing.assert_allclose((mark.x[0], mark.y[0]), corner, rtol=0, atol=1e-12)
+    assert f"α = {side * math.degrees(ca.alpha):.4f}°" in mark.hovertext[0]
+    assert ("d1 on a1a2" if side > 0 else "d2 on a2a1") in mark.hovertext[0]
 
 
 # ---------------------------------------------------------------- the controls

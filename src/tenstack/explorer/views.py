@@ -102,13 +102,44 @@ def segment_view(design: Design, alpha: float) -> SegmentView:
                   if abs(alpha) > contact.alpha else ""))
     energy_fig = pp.energy_figure(seg, springs, alpha, a_s)
     add_contact_limits(energy_fig, contact)
-    figs = (pp.mechanism_figure(seg, alpha, a_s), energy_fig)
+    mechanism = pp.mechanism_figure(seg, alpha, a_s)
+    add_first_contact(mechanism, contact, -1 if alpha < 0 else 1)
+    if contact.alpha < a_s:
+        verdict += "; the bodies touch first, at ±α_contact"
+    figs = (mechanism, energy_fig)
     return SegmentView(a_s, verdict, stable, readout, figs, contact,
                        usable_range(a_s, contact), design.clearance)
 
 
 #: The name of the energy figure's trace at +-alpha_contact.
 CONTACT_LIMITS_TRACE = "contact limits"
+#: The name of the mechanism figure's marker of the first contact.
+FIRST_CONTACT_TRACE = "first contact"
+
+
+def add_first_contact(fig: go.Figure, contact: ContactAngle, side: int) -> None:
+    """Mark where the bodies first touch, at alpha = side * alpha_contact (base frame).
+
+    The point is :class:`~tenstack.analysis.contact.ContactAngle`'s at
+    +alpha_contact; at -alpha_contact it is its mirror image about the spine
+    (x -> -x: the segment is symmetric, eqs. 2-5).
+    """
+    import plotly.graph_objects as go
+
+    from tenstack.plotting import style
+
+    if not contact.bodies[0]:
+        return
+    x, y = contact.point
+    a, b = (SEGMENT_BODIES.get(n, n) for n in contact.bodies)
+    feature = contact.feature if side > 0 else contact.feature.translate(
+        str.maketrans("12", "21"))
+    fig.add_trace(go.Scatter(
+        x=[side * x], y=[y], name=FIRST_CONTACT_TRACE, mode="markers",
+        marker={"symbol": "x", "size": 11, "color": style.ACCENT,
+                "line": {"width": 1.5, "color": style.SPINE_COLOR}},
+        hovertext=[f"{a} and {b} touch here at α = {side * math.degrees(contact.alpha):.4f}°"
+                   f" ({feature})"], hoverinfo="text"))
 
 
 def add_contact_limits(fig: go.Figure, contact: ContactAngle) -> None:
