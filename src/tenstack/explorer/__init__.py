@@ -17,9 +17,10 @@ plotly figures. No mathematics runs in the browser.
 The modules, in the order a value flows:
 
 * :mod:`~tenstack.explorer.ids` -- every component id of the page;
-* :mod:`~tenstack.explorer.controls` -- the controls' ranges, the slider
-  builder, and the named values <-> :class:`~tenstack.io.designfile.Design`
-  (the one place inputs are checked);
+* :mod:`~tenstack.explorer.sliders` -- the sliders' ranges, the slider
+  builder (the page's own number box) and the typed values (clamped, said);
+* :mod:`~tenstack.explorer.controls` -- the named values <->
+  :class:`~tenstack.io.designfile.Design` (the one place inputs are checked);
 * :mod:`~tenstack.explorer.badges` -- the verdict badge of an equilibrium
   (stable / stable in contact / unstable / no feasible equilibrium), pure;
 * :mod:`~tenstack.explorer.marks` -- the contact points and the short springs

@@ -33,14 +33,12 @@ from tenstack.explorer.controls import (
     SegmentControls,
     StackCommand,
     carried_platform,
-    clamp,
     controls_from_design,
     parse_upload,
-    row_style,
-    typed_value,
 )
 from tenstack.explorer.ids import BOX, ID, NOTE, ROW, SLIDER, SLIDER_KEYS
 from tenstack.explorer.layout import badge_class, verdict_class
+from tenstack.explorer.sliders import clamp, row_style, typed_value
 from tenstack.explorer.views import (
     SegmentView,
     alpha_contact_text,

@@ -2,7 +2,7 @@
 
 The page shows the controls at their :class:`~tenstack.explorer.controls.Controls`
 start values; every id comes from :mod:`tenstack.explorer.ids`, every slider
-from :func:`tenstack.explorer.controls.slider`. The colours and the font are
+from :func:`tenstack.explorer.sliders.slider`. The colours and the font are
 :mod:`tenstack.plotting.style`'s, like the figures'.
 """
 
@@ -18,10 +18,9 @@ from tenstack.explorer.controls import (
     MAP_RESOLUTION,
     MAP_RESOLUTIONS,
     Controls,
-    clamp,
-    slider,
 )
 from tenstack.explorer.ids import ID
+from tenstack.explorer.sliders import clamp, slider
 
 #: The plotly toolbar of every graph.
 GRAPH_CONFIG = dcc.Graph.Config(displaylogo=False, responsive=True)

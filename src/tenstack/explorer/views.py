@@ -21,8 +21,9 @@ from tenstack.analysis.contact import ContactAngle, alpha_contact, usable_range
 from tenstack.analysis.energy import energy, energy_report
 from tenstack.batch.alpha_sing import alpha_sing
 from tenstack.explorer.badges import BadgeKind, trajectory_badge
-from tenstack.explorer.controls import LINKED_AXES, MAP_AXES, MAP_RESOLUTION, RANGES
+from tenstack.explorer.controls import LINKED_AXES, MAP_AXES, MAP_RESOLUTION
 from tenstack.explorer.marks import law_text, mark_stack
+from tenstack.explorer.sliders import RANGES
 from tenstack.io.designfile import Design
 from tenstack.model.segment import PARAMETERS, Segment
 from tenstack.statics.contacts import Contact
