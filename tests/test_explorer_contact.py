@@ -17,7 +17,7 @@ import pytest
 pytest.importorskip("plotly")
 
 from tenstack import statics
-from tenstack.analysis.contact import alpha_contact
+from tenstack.analysis.contact import ContactAngle, alpha_contact
 from tenstack.analysis.singularity import singularities
 from tenstack.explorer.badges import (
     Badge,
@@ -33,6 +33,7 @@ from tenstack.explorer.views import (
     CONTACT_LIMITS_TRACE,
     FIRST_CONTACT_TRACE,
     alpha_contact_text,
+    contact_where_text,
     segment_view,
     stack_view,
     usable_range_text,
@@ -185,9 +186,13 @@ def test_the_segment_panel_shows_alpha_contact_beside_alpha_sing():
     assert view.contact == ca and view.alpha_sing == pytest.approx(math.pi / 4)
     assert ca.alpha == pytest.approx(1.1467652873, abs=1e-9)  # d1 on a1 (README)
     assert view.usable == min(view.alpha_sing, ca.alpha)
-    assert alpha_contact_text(ca).startswith(f"{math.degrees(ca.alpha):.4f}° ")
-    assert "moving plate and base plate touch" in alpha_contact_text(ca) or \
-        "base plate and moving plate touch" in alpha_contact_text(ca)
+    assert alpha_contact_text(ca) == "65.7048° (1.146765 rad)"
+    assert contact_where_text(ca) == "at α_contact base plate and moving plate touch: a1 on d1"
+    # what alpha_contact returns when nothing touches before the joint range ends
+    free = ContactAngle(math.pi, (math.pi, math.pi), ("", ""), "joint range |alpha| < pi",
+                        (math.nan, math.nan))
+    assert alpha_contact_text(free) == "none for |α| < 180°"
+    assert contact_where_text(free).startswith("no contact")
     text = usable_range_text(view.alpha_sing, ca, 0.0)
     assert "45.0000°" in text and "α_sing" in text and "clearance c = 0" in text
     limits = _trace(view.figures[1], CONTACT_LIMITS_TRACE)

@@ -189,7 +189,8 @@ def test_the_callbacks_show_alpha_contact_and_the_contact_badge():
     got = _post(app, "mechanism-graph", {**DESIGN_IDS, "alpha-slider": 0})
     assert got["alpha-contact-value"]["children"].startswith("65.7048° (1.146765 rad)")
     assert got["usable-range-value"]["children"].startswith(
-        "usable range = min(α_sing, α_contact) = 45.0000°")
+        "at α_contact base plate and moving plate touch: a1 on d1  ·  usable range = "
+        "min(α_sing, α_contact) = 45.0000°")
     got = _post(app, "mechanism-graph", {**DESIGN_IDS, "alpha-slider": 0, "clearance-slider": 0.1,
                                          "spring-law": "tension-only"})
     assert "clearance c = 0.1" in got["usable-range-value"]["children"]

@@ -43,6 +43,7 @@ from tenstack.explorer.views import (
     SegmentView,
     alpha_contact_text,
     alpha_sing_text,
+    contact_where_text,
     map_view,
     segment_view,
     stack_view,
@@ -72,7 +73,8 @@ def contact_texts(view: SegmentView) -> Reply:
     if view.contact is None:
         return {"alpha_contact": "", "usable": ""}
     return {"alpha_contact": alpha_contact_text(view.contact),
-            "usable": usable_range_text(view.alpha_sing, view.contact, view.clearance)}
+            "usable": f"{contact_where_text(view.contact)}  ·  "
+                      f"{usable_range_text(view.alpha_sing, view.contact, view.clearance)}"}
 
 
 def _segment(app: dash.Dash) -> None:

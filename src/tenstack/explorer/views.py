@@ -61,12 +61,18 @@ def alpha_sing_text(alpha_sing_rad: float) -> str:
 
 
 def alpha_contact_text(contact: ContactAngle) -> str:
-    """alpha_contact for display, with the bodies that touch there."""
+    """alpha_contact for display, as alpha_sing is (or that nothing touches)."""
     if not contact.bodies[0]:
-        return f"none for |α| < 180° ({contact.feature})"
+        return "none for |α| < 180°"
+    return alpha_sing_text(contact.alpha)
+
+
+def contact_where_text(contact: ContactAngle) -> str:
+    """Which bodies touch at alpha_contact, and what touches what."""
+    if not contact.bodies[0]:
+        return f"no contact ({contact.feature})"
     a, b = (SEGMENT_BODIES.get(n, n) for n in contact.bodies)
-    return (f"{math.degrees(contact.alpha):.4f}° ({contact.alpha:.6f} rad): {a} and {b} "
-            f"touch, {contact.feature}")
+    return f"at α_contact {a} and {b} touch: {contact.feature}"
 
 
 def usable_range_text(alpha_sing_rad: float, contact: ContactAngle, clearance: float) -> str:
