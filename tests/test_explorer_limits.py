@@ -134,6 +134,9 @@ def test_no_malformed_value_is_a_server_error(app, bad):
     response(post(app, "l2-row", {"plate_mode": "lambda"},
                   state={"l1": bad, "l2": 1.0, "lam": 0.5}))
     response(post(app, "tension-left-row", {"stack_mode": bad}))
+    for key in ("h2", "segments", "clearance"):
+        _typed(app, key, bad, 1.0)
+        _typed(app, key, 1.0, bad)
     response(post(app, "upload-design", {"upload-design": bad},
                   state={"upload-design": "d.toml"}))
 

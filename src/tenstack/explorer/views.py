@@ -26,6 +26,7 @@ from tenstack.explorer.marks import law_text, mark_stack
 from tenstack.explorer.sliders import RANGES
 from tenstack.io.designfile import Design
 from tenstack.model.segment import PARAMETERS, Segment
+from tenstack.model.stack import Stack
 from tenstack.statics.contacts import Contact
 
 if TYPE_CHECKING:
@@ -213,6 +214,15 @@ def map_view(segment: Segment, x: str, y: str, n: int = MAP_RESOLUTION) -> go.Fi
                                     current=(value[x], value[y]), held=held)
 
 
+def _clearance_shown(gap: float, stack: Stack) -> float:
+    """The smallest gap for display: within the statics' feasibility tolerance of 0
+    (:data:`~tenstack.statics.contacts.FEASIBLE_RTOL` x size) it is a touch, shown as 0."""
+    from tenstack.statics import model
+    from tenstack.statics.contacts import FEASIBLE_RTOL
+
+    return 0.0 if abs(gap) <= FEASIBLE_RTOL * model(stack).size else gap
+
+
 @dataclass(frozen=True)
 class StackView:
     """What the explorer shows for the stack under one cable command."""
@@ -241,7 +251,7 @@ def stack_view(design: Design, segments: int, mode: str, command: tuple[float, f
     from tenstack import statics
     from tenstack.analysis.singularity import singularities
     from tenstack.kinematics.chain import cable_lengths
-    from tenstack.model.stack import Stack, segment_names
+    from tenstack.model.stack import segment_names
     from tenstack.plotting import plotly as pp
 
     stack = Stack.regular(design.segment, int(segments), design.springs,
@@ -296,7 +306,7 @@ def stack_view(design: Design, segments: int, mode: str, command: tuple[float, f
     readout = (f"tip x = {tip[0]:.4f}, y = {tip[1]:.4f}, θ = {math.degrees(tip[2]):.2f}°  ·  "
                f"{angles}  ·  tensions {ten[0]:.4g}, {ten[1]:.4g}  ·  cable lengths "
                f"{lens[0]:.4f}, {lens[1]:.4f} (home {home[0]:.4f}, {home[1]:.4f})  ·  "
-               f"min clearance {float(traj.min_clearance[-1]) + 0.0:.4g}")
+               f"min clearance {_clearance_shown(float(traj.min_clearance[-1]), stack):.4g}")
     snaps = len(traj.snaps)
     text = verdict.text + (f", {snaps} snap-through(s) on the way" if snaps else "")
     return StackView(fig, text, verdict.stable, readout,
