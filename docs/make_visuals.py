@@ -64,8 +64,8 @@ def screenshot() -> None:
     try:
         d.get(f"http://127.0.0.1:{port}/")
         time.sleep(3)
-        for sid, value in (("alpha-slider", "25"), ("tension-left-slider", "1.2")):
-            box = d.find_element("css selector", f"#{sid} input")
+        for box_id, value in (("alpha-box", "25"), ("tension-left-box", "1.2")):
+            box = d.find_element("id", box_id)  # the page's own number box of the slider
             box.send_keys(Keys.CONTROL, "a")
             box.send_keys(value)
             box.send_keys(Keys.TAB)
