@@ -86,7 +86,9 @@ def test_the_unit_design_under_half_tension_is_stable_in_contact_and_names_the_b
     for c, text in zip(view.contacts, marks.hovertext, strict=True):
         assert contact_label(c) in text and f"{c.force:.4g}" in text and c.feature in text
     # touching bodies: the smallest gap is 0 to the statics' tolerance, shown as 0
-    assert abs(eq.min_clearance) < 1e-9 and view.readout.endswith("min clearance 0")
+    assert abs(eq.min_clearance) < 1e-9 and "min clearance 0  ·  " in view.readout
+    for c in view.contacts:
+        assert f"{contact_label(c)}: force {c.force:.4g}" in view.readout
 
 
 def test_an_unstable_equilibrium_is_unstable():

@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 from tenstack.analysis.contact import ContactAngle, alpha_contact, usable_range
 from tenstack.analysis.energy import energy, energy_report
 from tenstack.batch.alpha_sing import alpha_sing
-from tenstack.explorer.badges import BadgeKind, trajectory_badge
+from tenstack.explorer.badges import BadgeKind, contact_label, trajectory_badge
 from tenstack.explorer.controls import LINKED_AXES, MAP_AXES, MAP_RESOLUTION
 from tenstack.explorer.marks import law_text, mark_stack
 from tenstack.explorer.sliders import RANGES
@@ -306,7 +306,8 @@ def stack_view(design: Design, segments: int, mode: str, command: tuple[float, f
     readout = (f"tip x = {tip[0]:.4f}, y = {tip[1]:.4f}, θ = {math.degrees(tip[2]):.2f}°  ·  "
                f"{angles}  ·  tensions {ten[0]:.4g}, {ten[1]:.4g}  ·  cable lengths "
                f"{lens[0]:.4f}, {lens[1]:.4f} (home {home[0]:.4f}, {home[1]:.4f})  ·  "
-               f"min clearance {_clearance_shown(float(traj.min_clearance[-1]), stack):.4g}")
+               f"min clearance {_clearance_shown(float(traj.min_clearance[-1]), stack):.4g}"
+               + "".join(f"  ·  {contact_label(c)}: force {c.force:.4g}" for c in contacts))
     snaps = len(traj.snaps)
     text = verdict.text + (f", {snaps} snap-through(s) on the way" if snaps else "")
     return StackView(fig, text, verdict.stable, readout,
