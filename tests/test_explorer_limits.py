@@ -335,3 +335,16 @@ def test_an_uploaded_clearance_beyond_the_slider_is_clamped_and_said(app):
     assert got["clearance-slider"]["value"] == 0.5
     assert got["spring-law"]["value"] == "tension-only"
     assert "clearance clamped to 0.5: the file asks for 2" in got["file-status"]["children"]
+
+
+def test_a_platform_carried_into_lambda_beyond_its_slider_is_said(app):
+    got = response(post(app, "l2-row", {"plate_mode": "lambda"},
+                        state={"l1": 0.1, "l2": 4.0, "lam": 1.0}))
+    assert got["lambda-slider"]["value"] == 1.5  # clamped to the slider, as before
+    assert got["lambda-box"]["value"] == pytest.approx(40.0)  # what l2/l1 is
+    note = _typed(app, "lambda", got["lambda-box"]["value"], 1.5)
+    assert "lambda-slider" not in note  # the slider is already there
+    assert note["lambda-note"]["children"] == "λ = 40 is outside [0.05, 1.5]: set to 1.5"
+    got = response(post(app, "l2-row", {"plate_mode": "lambda"},
+                        state={"l1": 2.0, "l2": 0.7, "lam": 1.0}))
+    assert got["lambda-box"]["value"] == got["lambda-slider"]["value"] == pytest.approx(0.35)

@@ -38,7 +38,7 @@ from tenstack.explorer.controls import (
 )
 from tenstack.explorer.ids import BOX, ID, NOTE, ROW, SLIDER, SLIDER_KEYS
 from tenstack.explorer.layout import badge_class, verdict_class
-from tenstack.explorer.sliders import clamp, row_style, typed_value
+from tenstack.explorer.sliders import clamp, number, row_style, typed_value
 from tenstack.explorer.views import (
     SegmentView,
     alpha_contact_text,
@@ -127,7 +127,8 @@ def _map(app: dash.Dash) -> None:
 
 def _plate_mode(app: dash.Dash) -> None:
     out = {"l2_row": Output(ROW["l2"], "style"), "lambda_row": Output(ROW["lambda"], "style"),
-           "l2": Output(SLIDER["l2"], "value"), "lam": Output(SLIDER["lambda"], "value")}
+           "l2": Output(SLIDER["l2"], "value"), "lam": Output(SLIDER["lambda"], "value"),
+           "lam_box": Output(BOX["lambda"], "value", allow_duplicate=True)}
 
     @app.callback(output=out, inputs=_inputs(("plate_mode",)),
                   state=_states(("l1", "l2", "lam")), prevent_initial_call=True)
@@ -136,9 +137,11 @@ def _plate_mode(app: dash.Dash) -> None:
             return _keep(out)
         new_l2, new_lam = carried_platform(plate_mode, l1, l2, lam)
         lam_mode = plate_mode == "lambda"
+        # lambda's box gets l2/l1 as if typed: where the slider clamps it, its note says so
+        carried = dash.no_update if new_lam is None else number("l2", l2) / number("l1", l1)
         return {"l2_row": row_style(not lam_mode), "lambda_row": row_style(lam_mode),
                 "l2": dash.no_update if new_l2 is None else new_l2,
-                "lam": dash.no_update if new_lam is None else new_lam}
+                "lam": dash.no_update if new_lam is None else new_lam, "lam_box": carried}
 
 
 def _design_file(app: dash.Dash) -> None:
