@@ -328,13 +328,38 @@ def test_a_moved_slider_puts_its_value_in_the_box_unless_the_box_made_it(app):
     assert moved(1.5, None) == {"h2-box": {"value": 1.5}}
 
 
-def test_an_uploaded_clearance_beyond_the_slider_is_clamped_and_said(app):
+def test_an_uploaded_clearance_and_law_are_the_files(app):
     got = response(post(app, "upload-design", {"upload-design": _upload(
         SEG + "[contact]\nclearance = 2.0\n[springs]\nlaw = \"tension-only\"\n")},
         state={"upload-design": "d.toml"}))
-    assert got["clearance-slider"]["value"] == 0.5
+    # beyond the slider's range, as h1 = 5 would be: the design is the file's, not clamped
+    assert got["clearance-slider"]["value"] == 2.0
     assert got["spring-law"]["value"] == "tension-only"
-    assert "clearance clamped to 0.5: the file asks for 2" in got["file-status"]["children"]
+    assert got["file-status"]["children"] == "loaded d.toml"
+
+
+def test_a_start_design_of_many_segments_is_capped_and_the_page_says_so():
+    from tenstack.explorer.controls import DEFAULT_DESIGN
+    from tenstack.io.designfile import Design
+
+    design = Design(DEFAULT_DESIGN.segment, DEFAULT_DESIGN.springs, {"stack": {"segments": 9}})
+    layout = create_app(design).layout.to_plotly_json()
+
+    def find(node, wanted):
+        if hasattr(node, "to_plotly_json"):
+            node = node.to_plotly_json()
+        if isinstance(node, dict):
+            if node.get("props", {}).get("id") == wanted:
+                return node["props"]
+            return next((f for v in node.values() if (f := find(v, wanted)) is not None), None)
+        if isinstance(node, list | tuple):
+            return next((f for v in node if (f := find(v, wanted)) is not None), None)
+        return None
+
+    assert find(layout, "segments-slider")["value"] == MAX_SEGMENTS
+    assert find(layout, "segments-note")["children"] == \
+        f"segments clamped to {MAX_SEGMENTS}: the design asks for 9"
+    assert find(layout, "h2-note")["children"] == ""
 
 
 def test_a_platform_carried_into_lambda_beyond_its_slider_is_said(app):

@@ -179,14 +179,13 @@ def _design_file(app: dash.Dash) -> None:
         except DesignFileError as exc:
             return _keep(loaded, status=f"not loaded: {exc}")
         c = controls_from_design(design, plate_mode=mode)
-        segments, clearance = int(clamp("segments", c.segments)), clamp("clearance", c.clearance)
-        notes = [f"{what} clamped to {got:g}: the file asks for {asked:g}"
-                 for what, got, asked in (("segments", segments, c.segments),
-                                          ("clearance", clearance, c.clearance))
-                 if got != asked]
-        note = f" ({'; '.join(notes)})" if notes else ""
+        # the file's values as they are (a slider shows one beyond its range at its
+        # end), but the segments, which cap the work (MAX_SEGMENTS)
+        segments = int(clamp("segments", c.segments))
+        note = "" if segments == c.segments else \
+            f" (segments clamped to {segments}: the file asks for {c.segments})"
         return {**{n: getattr(c, n) for n in numbers}, "plate_mode": mode,
-                "segments": segments, "clearance": clearance, "spring_law": c.spring_law,
+                "segments": segments, "clearance": c.clearance, "spring_law": c.spring_law,
                 "status": f"loaded {name[:100]}{note}"}
 
 

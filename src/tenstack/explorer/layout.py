@@ -122,7 +122,7 @@ def _springs_card(start: Controls) -> html.Div:
 def _contact_card(start: Controls) -> html.Div:
     return _card(
         "Contact (not in the paper)",
-        slider("clearance", clamp("clearance", start.clearance)),
+        slider("clearance", start.clearance),
         html.Div("bodies may not pass through each other; those not joined keep c apart "
                  "(plate and link thickness)", className="ts-status"),
     )
@@ -188,9 +188,16 @@ def _map_card() -> html.Div:
     )
 
 
+def _segments_slider(start: Controls) -> html.Div:
+    """The segments the page starts with (capped, MAX_SEGMENTS; the note says so)."""
+    n = int(clamp("segments", start.segments))
+    return slider("segments", n, note="" if n == start.segments else
+                  f"segments clamped to {n}: the design asks for {start.segments}")
+
+
 def _stack_card(start: Controls) -> html.Div:
     controls = html.Div([
-        slider("segments", int(clamp("segments", start.segments))),
+        _segments_slider(start),
         dcc.RadioItems(id=ID.stack_mode, value="tension", inline=True,
                        options=[{"label": " tension control ", "value": "tension"},
                                 {"label": " length control", "value": "length"}]),

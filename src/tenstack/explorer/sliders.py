@@ -117,9 +117,10 @@ class _SliderProps(TypedDict, total=False):
     updatemode: Literal["mouseup"]
 
 
-def slider(key: str, value: float, hidden: bool = False) -> html.Div:
+def slider(key: str, value: float, hidden: bool = False, note: str = "") -> html.Div:
     """The row of slider ``key``: its label, the slider at ``value``, its number box
-    and the note saying what was done with a typed value (:func:`typed_value`).
+    and the note saying what was done with a typed value (:func:`typed_value`;
+    ``note``: what the page says at the start).
 
     The number box is the page's own, not Dash's (``allow_direct_input=False``):
     Dash's box moves a typed value into the slider's range and onto its steps
@@ -137,7 +138,7 @@ def slider(key: str, value: float, hidden: bool = False) -> html.Div:
                    marks=dict(spec.marks), allow_direct_input=False, **extra),
         dcc.Input(id=BOX[key], type="number", value=value, debounce=True, step="any",
                   className="ts-box"),
-        html.Div(id=NOTE[key], className="ts-note"),
+        html.Div(note, id=NOTE[key], className="ts-note"),
     ], className="ts-row", **row)
 
 
