@@ -28,7 +28,8 @@ from tenstack.io.designfile import DesignFileError
 from tenstack.io.textfile import MAX_FILE_BYTES
 
 DESIGN = {"h1": 1.0, "h2": 1.0, "h3": 1.0, "l1": 1.0, "l2": 1.0, "lam": 1.0,
-          "plate_mode": "l2", "k1": 1.0, "k2": 1.0, "free_length_ratio": 0.4}
+          "plate_mode": "l2", "k1": 1.0, "k2": 1.0, "free_length_ratio": 0.4,
+          "clearance": 0.0, "spring_law": "linear"}
 STACK = {"segments": 2, "stack_mode": "tension", "tension_left": 0.1, "tension_right": 0.0,
          "dlength_left": 0.0, "dlength_right": 0.0}
 MAP = {"map_x": "l1", "map_y": "h2", "map_resolution": 41}
@@ -133,6 +134,9 @@ def test_no_malformed_value_is_a_server_error(app, bad):
     response(post(app, "l2-row", {"plate_mode": "lambda"},
                   state={"l1": bad, "l2": 1.0, "lam": 0.5}))
     response(post(app, "tension-left-row", {"stack_mode": bad}))
+    for key in ("h2", "segments", "clearance"):
+        _typed(app, key, bad, 1.0)
+        _typed(app, key, 1.0, bad)
     response(post(app, "upload-design", {"upload-design": bad},
                   state={"upload-design": "d.toml"}))
 
@@ -238,3 +242,134 @@ def test_ctrl_c_stops_the_server_while_a_callback_computes(tmp_path):
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+
+
+# ---------------------------------------------------------------- typed values
+
+
+def _typed(app, key: str, box: object, slider: object) -> dict:
+    """POST the callback of slider ``key``'s number box (the page's own box)."""
+    from tenstack.explorer.ids import BOX, SLIDER
+
+    cb = next(c for c in app._callback_list if [d["id"] for d in c["inputs"]] == [BOX[key]])
+    outs = cb["output"].strip(".").split("...")
+    body = {"output": cb["output"],
+            "outputs": [{"id": o.split(".")[0], "property": o.split(".")[1].split("@")[0]}
+                        for o in outs],
+            "inputs": [dict(cb["inputs"][0], value=box)],
+            "state": [dict(cb["state"][0], value=slider)],
+            "changedPropIds": [f"{BOX[key]}.value"]}
+    assert cb["state"][0]["id"] == SLIDER[key]
+    return response(app.server.test_client().post("/_dash-update-component", json=body,
+                                                  headers={"Host": "127.0.0.1"}))
+
+
+def test_a_typed_h2_of_minus_one_is_clamped_to_zero_and_the_page_says_so(app):
+    got = _typed(app, "h2", -1, 1.0)
+    assert got["h2-slider"]["value"] == 0.0
+    assert got["h2-note"]["children"] == "h2 = -1 is outside [0, 3]: set to 0"
+    # a value in range is taken as typed, not rounded to the slider's steps
+    got = _typed(app, "h2", 1.234, 1.0)
+    assert got["h2-slider"]["value"] == 1.234 and got["h2-note"]["children"] == ""
+
+
+def test_every_slider_says_when_a_typed_value_is_clamped(app):
+    """Every numeric input of the page: below and above its range, clamped and said."""
+    from tenstack.explorer.controls import SLIDERS, typed_value
+    from tenstack.explorer.ids import SLIDER_KEYS
+
+    assert set(SLIDERS) == set(SLIDER_KEYS)
+    for key, spec in SLIDERS.items():
+        span = spec.hi - spec.lo
+        for typed, end in ((spec.lo - 1, spec.lo), (spec.hi + 1, spec.hi)):
+            value, note = typed_value(key, typed)
+            assert value == end and f"= {typed:g} is outside [{spec.lo:g}, {spec.hi:g}]: " \
+                f"set to {end:g}" in note, (key, typed, note)
+            got = _typed(app, key, typed, (spec.lo + spec.hi) / 2)
+            assert got[f"{key}-slider"]["value"] == end
+            assert got[f"{key}-note"]["children"] == note
+        inside = spec.lo + span / 4 if key != "segments" else 2
+        assert typed_value(key, inside) == (inside, "")
+
+
+@pytest.mark.parametrize("typed, note", [
+    (None, "h1: type a number"), ("", "h1: type a number"), ("x", "h1 must be a number"),
+    (float("inf"), "h1 must be finite"), ([1], "h1 must be a number"),
+])
+def test_a_typed_value_that_is_not_a_number_sets_nothing(app, typed, note):
+    got = _typed(app, "h1", typed, 1.0)
+    assert "h1-slider" not in got  # the slider keeps its value
+    assert got["h1-note"]["children"].startswith(note)
+
+
+def test_segments_typed_must_be_whole(app):
+    got = _typed(app, "segments", 2.5, 3)
+    assert "segments-slider" not in got
+    assert "segments must be a whole number" in got["segments-note"]["children"]
+    assert _typed(app, "segments", 40, 3)["segments-slider"]["value"] == MAX_SEGMENTS
+
+
+def test_a_moved_slider_puts_its_value_in_the_box_unless_the_box_made_it(app):
+    from tenstack.explorer.ids import BOX, SLIDER
+
+    cb = next(c for c in app._callback_list if [d["id"] for d in c["inputs"]] == [SLIDER["h2"]]
+              and c["output"].startswith(f"..{BOX['h2']}."))
+
+    def moved(slider, box):
+        body = {"output": cb["output"], "outputs": [{"id": BOX["h2"], "property": "value"}],
+                "inputs": [dict(cb["inputs"][0], value=slider)],
+                "state": [dict(cb["state"][0], value=box)],
+                "changedPropIds": [f"{SLIDER['h2']}.value"]}
+        return response(app.server.test_client().post(
+            "/_dash-update-component", json=body, headers={"Host": "127.0.0.1"}))
+
+    assert moved(2.0, 1.0) == {"h2-box": {"value": 2.0}}  # dragged: the box follows
+    assert moved(0.0, -1) == {}  # the box's -1 made the 0: it stays, beside its note
+    assert moved(1.5, None) == {"h2-box": {"value": 1.5}}
+
+
+def test_an_uploaded_clearance_and_law_are_the_files(app):
+    got = response(post(app, "upload-design", {"upload-design": _upload(
+        SEG + "[contact]\nclearance = 2.0\n[springs]\nlaw = \"tension-only\"\n")},
+        state={"upload-design": "d.toml"}))
+    # beyond the slider's range, as h1 = 5 would be: the design is the file's, not clamped
+    assert got["clearance-slider"]["value"] == 2.0
+    assert got["spring-law"]["value"] == "tension-only"
+    assert got["file-status"]["children"] == "loaded d.toml"
+
+
+def test_a_start_design_of_many_segments_is_capped_and_the_page_says_so():
+    from tenstack.explorer.controls import DEFAULT_DESIGN
+    from tenstack.io.designfile import Design
+
+    design = Design(DEFAULT_DESIGN.segment, DEFAULT_DESIGN.springs, {"stack": {"segments": 9}})
+    layout = create_app(design).layout.to_plotly_json()
+
+    def find(node, wanted):
+        if hasattr(node, "to_plotly_json"):
+            node = node.to_plotly_json()
+        if isinstance(node, dict):
+            if node.get("props", {}).get("id") == wanted:
+                return node["props"]
+            return next((f for v in node.values() if (f := find(v, wanted)) is not None), None)
+        if isinstance(node, list | tuple):
+            return next((f for v in node if (f := find(v, wanted)) is not None), None)
+        return None
+
+    assert find(layout, "segments-slider")["value"] == MAX_SEGMENTS
+    assert find(layout, "segments-note")["children"] == \
+        f"segments clamped to {MAX_SEGMENTS}: the design asks for 9"
+    assert find(layout, "h2-note")["children"] == ""
+
+
+def test_a_platform_carried_into_lambda_beyond_its_slider_is_said(app):
+    got = response(post(app, "l2-row", {"plate_mode": "lambda"},
+                        state={"l1": 0.1, "l2": 4.0, "lam": 1.0}))
+    assert got["lambda-slider"]["value"] == 1.5  # clamped to the slider, as before
+    assert got["lambda-box"]["value"] == pytest.approx(40.0)  # what l2/l1 is
+    note = _typed(app, "lambda", got["lambda-box"]["value"], 1.5)
+    assert "lambda-slider" not in note  # the slider is already there
+    assert note["lambda-note"]["children"] == "λ = 40 is outside [0.05, 1.5]: set to 1.5"
+    got = response(post(app, "l2-row", {"plate_mode": "lambda"},
+                        state={"l1": 2.0, "l2": 0.7, "lam": 1.0}))
+    assert got["lambda-box"]["value"] == got["lambda-slider"]["value"] == pytest.approx(0.35)

@@ -34,14 +34,22 @@ from tenstack.explorer.controls import (
     SegmentControls,
     StackCommand,
     carried_platform,
-    clamp,
     controls_from_design,
     parse_upload,
-    row_style,
 )
-from tenstack.explorer.ids import ID, ROW, SLIDER
-from tenstack.explorer.layout import verdict_class
-from tenstack.explorer.views import alpha_sing_text, map_view, segment_view, stack_view
+from tenstack.explorer.ids import BOX, ID, NOTE, ROW, SLIDER, SLIDER_KEYS
+from tenstack.explorer.layout import badge_class, verdict_class
+from tenstack.explorer.sliders import clamp, number, row_style, typed_value
+from tenstack.explorer.views import (
+    SegmentView,
+    alpha_contact_text,
+    alpha_sing_text,
+    contact_where_text,
+    map_view,
+    segment_view,
+    stack_view,
+    usable_range_text,
+)
 from tenstack.io.designfile import DesignFileError, dump_design
 
 #: The reply of a callback: a value (or dash.no_update) per named output.
@@ -61,10 +69,21 @@ def _keep(outputs: dict[str, Output], **changed: object) -> Reply:
     return {**dict.fromkeys(outputs, dash.no_update), **changed}
 
 
+def contact_texts(view: SegmentView) -> Reply:
+    """The segment card's alpha_contact and usable range (section 3's alpha_sing beside)."""
+    if view.contact is None:
+        return {"alpha_contact": "", "usable": ""}
+    return {"alpha_contact": alpha_contact_text(view.contact),
+            "usable": f"{contact_where_text(view.contact)}  ·  "
+                      f"{usable_range_text(view.alpha_sing, view.contact, view.clearance)}"}
+
+
 def _segment(app: dash.Dash) -> None:
     out = {"mechanism": Output(ID.mechanism_graph, "figure"),
            "energy": Output(ID.energy_graph, "figure"),
            "alpha_sing": Output(ID.alpha_sing_value, "children"),
+           "alpha_contact": Output(ID.alpha_contact_value, "children"),
+           "usable": Output(ID.usable_range_value, "children"),
            "verdict": Output(ID.stability_verdict, "children"),
            "verdict_class": Output(ID.stability_verdict, "className"),
            "readout": Output(ID.segment_readout, "children"),
@@ -81,6 +100,7 @@ def _segment(app: dash.Dash) -> None:
         mechanism, energy = view.figures
         return {"mechanism": mechanism, "energy": energy,
                 "alpha_sing": alpha_sing_text(view.alpha_sing), "verdict": view.verdict,
+                **contact_texts(view),
                 "verdict_class": verdict_class(view.stable), "readout": view.readout,
                 "error": ""}
 
@@ -108,7 +128,8 @@ def _map(app: dash.Dash) -> None:
 
 def _plate_mode(app: dash.Dash) -> None:
     out = {"l2_row": Output(ROW["l2"], "style"), "lambda_row": Output(ROW["lambda"], "style"),
-           "l2": Output(SLIDER["l2"], "value"), "lam": Output(SLIDER["lambda"], "value")}
+           "l2": Output(SLIDER["l2"], "value"), "lam": Output(SLIDER["lambda"], "value"),
+           "lam_box": Output(BOX["lambda"], "value", allow_duplicate=True)}
 
     @app.callback(output=out, inputs=_inputs(("plate_mode",)),
                   state=_states(("l1", "l2", "lam")), prevent_initial_call=True)
@@ -117,9 +138,11 @@ def _plate_mode(app: dash.Dash) -> None:
             return _keep(out)
         new_l2, new_lam = carried_platform(plate_mode, l1, l2, lam)
         lam_mode = plate_mode == "lambda"
+        # lambda's box gets l2/l1 as if typed: where the slider clamps it, its note says so
+        carried = dash.no_update if new_lam is None else number("l2", l2) / number("l1", l1)
         return {"l2_row": row_style(not lam_mode), "lambda_row": row_style(lam_mode),
                 "l2": dash.no_update if new_l2 is None else new_l2,
-                "lam": dash.no_update if new_lam is None else new_lam}
+                "lam": dash.no_update if new_lam is None else new_lam, "lam_box": carried}
 
 
 def _design_file(app: dash.Dash) -> None:
@@ -141,6 +164,8 @@ def _design_file(app: dash.Dash) -> None:
     loaded = {**{n: Output(CONTROL_IDS[n], "value", allow_duplicate=True) for n in numbers},
               "plate_mode": Output(ID.plate_mode, "value"),
               "segments": Output(SLIDER["segments"], "value"),
+              "clearance": Output(SLIDER["clearance"], "value"),
+              "spring_law": Output(ID.spring_law, "value"),
               "status": Output(ID.file_status, "children", allow_duplicate=True)}
 
     @app.callback(output=loaded, inputs={"contents": Input(ID.upload_design, "contents")},
@@ -155,11 +180,14 @@ def _design_file(app: dash.Dash) -> None:
         except DesignFileError as exc:
             return _keep(loaded, status=f"not loaded: {exc}")
         c = controls_from_design(design, plate_mode=mode)
+        # the file's values as they are (a slider shows one beyond its range at its
+        # end), but the segments, which cap the work (MAX_SEGMENTS)
         segments = int(clamp("segments", c.segments))
         note = "" if segments == c.segments else \
             f" (segments clamped to {segments}: the file asks for {c.segments})"
         return {**{n: getattr(c, n) for n in numbers}, "plate_mode": mode,
-                "segments": segments, "status": f"loaded {name[:100]}{note}"}
+                "segments": segments, "clearance": c.clearance, "spring_law": c.spring_law,
+                "status": f"loaded {name[:100]}{note}"}
 
 
 def _stack(app: dash.Dash) -> None:
@@ -188,11 +216,42 @@ def _stack(app: dash.Dash) -> None:
         view = stack_view(design, command.segments, command.mode, command.command)
         verdict = f"{view.verdict} ({command.note})" if command.note else view.verdict
         return {"figure": view.figure, "verdict": verdict,
-                "verdict_class": verdict_class(view.stable), "readout": view.readout}
+                "verdict_class": badge_class(view.kind), "readout": view.readout}
+
+
+def _number_box(app: dash.Dash, key: str) -> None:
+    """Slider ``key`` and its number box show one value; a typed value the slider
+    cannot take is clamped and its note says so (:func:`typed_value`).
+
+    A box showing what it was typed as (-1 beside a slider at 0, the note
+    saying why) is left as it is; a slider moved otherwise (dragged, a file
+    loaded) puts its value in the box, which clears the note.
+    """
+    typed = {"slider": Output(SLIDER[key], "value", allow_duplicate=True),
+             "note": Output(NOTE[key], "children")}
+
+    @app.callback(output=typed, inputs={"box": Input(BOX[key], "value")},
+                  state={"slider": State(SLIDER[key], "value")}, prevent_initial_call=True)
+    def box_typed(box: Raw, slider: Raw) -> Reply:
+        value, note = typed_value(key, box)
+        if value is None:
+            return _keep(typed, note=note)
+        return {"slider": dash.no_update if value == slider else value, "note": note}
+
+    moved = {"box": Output(BOX[key], "value")}
+
+    @app.callback(output=moved, inputs={"slider": Input(SLIDER[key], "value")},
+                  state={"box": State(BOX[key], "value")}, prevent_initial_call=True)
+    def slider_moved(slider: Raw, box: Raw) -> Reply:
+        if typed_value(key, box)[0] == slider:
+            return _keep(moved)
+        return {"box": slider}
 
 
 def register(app: dash.Dash) -> None:
     """Wire every control of the page (:mod:`tenstack.explorer.layout`) to its views."""
     for wire in (_segment, _map, _plate_mode, _design_file, _stack):
         wire(app)
+    for key in SLIDER_KEYS:
+        _number_box(app, key)
     path.register(app)

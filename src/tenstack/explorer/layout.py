@@ -2,7 +2,7 @@
 
 The page shows the controls at their :class:`~tenstack.explorer.controls.Controls`
 start values; every id comes from :mod:`tenstack.explorer.ids`, every slider
-from :func:`tenstack.explorer.controls.slider`. The colours and the font are
+from :func:`tenstack.explorer.sliders.slider`. The colours and the font are
 :mod:`tenstack.plotting.style`'s, like the figures'.
 """
 
@@ -12,15 +12,15 @@ from typing import Any
 
 from dash import dcc, html
 
+from tenstack.explorer.badges import BadgeKind
 from tenstack.explorer.controls import (
     MAP_AXES,
     MAP_RESOLUTION,
     MAP_RESOLUTIONS,
     Controls,
-    clamp,
-    slider,
 )
 from tenstack.explorer.ids import ID
+from tenstack.explorer.sliders import clamp, slider
 
 #: The plotly toolbar of every graph.
 GRAPH_CONFIG = dcc.Graph.Config(displaylogo=False, responsive=True)
@@ -40,12 +40,19 @@ body { margin: 0; background: #f4f5f7; font-family: '{font}', Verdana, sans-seri
            padding: 8px 12px; }
 .ts-card-title { font-size: 13px; margin: 2px 0 6px; text-transform: uppercase;
                  letter-spacing: .04em; color: #666; }
-.ts-row { margin-bottom: 4px; }
+.ts-row { margin-bottom: 4px; display: grid; grid-template-columns: 1fr 72px;
+          column-gap: 6px; align-items: center; }
+.ts-row > .ts-label, .ts-row > .ts-note { grid-column: 1 / -1; }
+.ts-box { width: 68px; font-size: 12px; padding: 2px 3px; }
+.ts-note { font-size: 11px; color: {unstable}; }
+.ts-note:empty { display: none; }
 .ts-label { font-size: 12px; color: #444; }
 .ts-value { font-size: 20px; font-weight: bold; color: {accent}; }
 .ts-verdict { padding: 4px 8px; border-radius: 4px; color: white; display: inline-block; }
 .ts-stable { background: {stable}; }
 .ts-unstable { background: {unstable}; }
+.ts-contact { background: {contact}; }
+.ts-infeasible { background: #616161; }
 .ts-readout { font-size: 12px; color: #333; margin-top: 4px; }
 .ts-status { font-size: 12px; color: #555; margin-top: 4px; }
 .ts-error { color: {unstable}; }
@@ -61,12 +68,23 @@ def css() -> str:
 
     return (_CSS.replace("{font}", style.FONT_FAMILY).replace("{ink}", style.SPINE_COLOR)
             .replace("{accent}", style.SEGMENT_COLORS[0])
-            .replace("{stable}", style.STABLE_COLOR).replace("{unstable}", style.UNSTABLE_COLOR))
+            .replace("{stable}", style.STABLE_COLOR).replace("{unstable}", style.UNSTABLE_COLOR)
+            .replace("{contact}", CONTACT_COLOR))
 
 
 def verdict_class(stable: bool) -> str:
     """The class of a verdict badge: green when stable, red otherwise."""
     return "ts-verdict " + ("ts-stable" if stable else "ts-unstable")
+
+
+#: A stable equilibrium in contact: a darker green than a free one's.
+CONTACT_COLOR = "#00695c"
+
+
+def badge_class(kind: BadgeKind) -> str:
+    """The class of a :class:`~tenstack.explorer.badges.Badge`: green when stable
+    (teal in contact), red when unstable, grey without a feasible equilibrium."""
+    return "ts-verdict ts-" + kind
 
 
 def _card(title: str, *children: Any, **kw: Any) -> html.Div:
@@ -93,6 +111,20 @@ def _springs_card(start: Controls) -> html.Div:
         "Springs (section 4)",
         slider("k1", start.k1), slider("k2", start.k2),
         slider("free_length_ratio", start.free_length_ratio),
+        html.Label("spring law", htmlFor=ID.spring_law, className="ts-label"),
+        dcc.RadioItems(id=ID.spring_law, value=start.spring_law, inline=True,
+                       options=[{"label": " linear (eq. 11) ", "value": "linear"},
+                                {"label": " tension-only (slack below l0)",
+                                 "value": "tension-only"}]),
+    )
+
+
+def _contact_card(start: Controls) -> html.Div:
+    return _card(
+        "Contact (not in the paper)",
+        slider("clearance", start.clearance),
+        html.Div("bodies may not pass through each other; those not joined keep c apart "
+                 "(plate and link thickness)", className="ts-status"),
     )
 
 
@@ -114,9 +146,12 @@ def _result_card() -> html.Div:
         "Singularity and stability (sections 3-4)",
         html.Div([
             html.Div(["α_sing = ", html.Span(id=ID.alpha_sing_value, className="ts-value")]),
+            html.Div(["α_contact = ", html.Span(id=ID.alpha_contact_value,
+                                                className="ts-value")]),
             html.Span(id=ID.stability_verdict, className="ts-verdict"),
         ], style={"display": "flex", "gap": "24px", "alignItems": "center",
                   "flexWrap": "wrap"}),
+        html.Div(id=ID.usable_range_value, className="ts-readout"),
         html.Div(id=ID.segment_readout, className="ts-readout"),
         html.Div(id=ID.design_error, className="ts-status ts-error"),
     )
@@ -153,9 +188,16 @@ def _map_card() -> html.Div:
     )
 
 
+def _segments_slider(start: Controls) -> html.Div:
+    """The segments the page starts with (capped, MAX_SEGMENTS; the note says so)."""
+    n = int(clamp("segments", start.segments))
+    return slider("segments", n, note="" if n == start.segments else
+                  f"segments clamped to {n}: the design asks for {start.segments}")
+
+
 def _stack_card(start: Controls) -> html.Div:
     controls = html.Div([
-        slider("segments", int(clamp("segments", start.segments))),
+        _segments_slider(start),
         dcc.RadioItems(id=ID.stack_mode, value="tension", inline=True,
                        options=[{"label": " tension control ", "value": "tension"},
                                 {"label": " length control", "value": "length"}]),
@@ -177,7 +219,8 @@ def page(start: Controls) -> html.Div:
                   html.Span("stacked planar tensegrity mechanism · every number is computed "
                             "by the tenstack library on this machine")], className="ts-header"),
         html.Div(className="ts-main", children=[
-            html.Div([_design_card(start), _springs_card(start), _file_card()],
+            html.Div([_design_card(start), _springs_card(start), _contact_card(start),
+                      _file_card()],
                      className="ts-side"),
             html.Div([_result_card(), _segment_card(start),
                       html.Div([_map_card(), _stack_card(start)], className="ts-grid"),
