@@ -75,3 +75,19 @@ def test_cli_writes_csv_and_figure(tmp_path, monkeypatch, capsys):
     bad.write_text("x,y\n1,2\nfoo\n")
     assert main(["stack", "follow", "--design", str(design), "--path", str(bad)]) == 2
     assert "line 3: expected two numbers" in capsys.readouterr().err
+
+
+def test_length_control_stops_at_the_stall_and_says_why():
+    """Under length control the branch of this arc ends in a certified stall between
+    its 8th and 9th points (the lengths fold): the follower approaches it in bounded
+    halvings, keeps the nearest point and names the stall."""
+    us = np.linspace([0.3, 0.0], [2.0, 0.5], 10)
+    pts = np.array([equilibrium(GOOD, tensions=u).tip[:2] for u in us])[6:9]
+    res = follow_path(GOOD, pts, "length", grid=reach_grid(GOOD, "length", points=6))
+    assert res.on_path[:2].all() and not res.on_path[2]
+    (event,) = res.events
+    assert event.row == 2 and event.kind == "unreachable"
+    assert "cannot be reached" in event.detail
+    # the point kept is a stable, feasible length-control equilibrium of its command
+    eq = equilibrium(GOOD, lengths=res.commands[2])
+    assert eq.stable and eq.feasible

@@ -78,6 +78,12 @@ beyond cannot be reached) without a descent.
 :func:`equilibria` enumerates every equilibrium of one command (multi-start
 Newton, deduplicated) with its stability.
 
+The inverse problems (issue 12) go the other way, from the tip to the
+commands: :mod:`~tenstack.statics.reach` (the commands whose from-rest
+equilibrium puts the tip at a target) and :mod:`~tenstack.statics.follow` (a
+tip path followed by continuation), both on :mod:`~tenstack.statics.inverse`
+(Newton on the forward map with its exact Jacobian).
+
 Objects are frozen (pinocchio style: :class:`StackModel` is built once from a
 :class:`~tenstack.model.stack.Stack`; every evaluation returns fresh arrays and never
 writes to the model). Results carry ``success`` and ``reason`` instead of

@@ -33,7 +33,7 @@ from tenstack.statics.reach import REACH_RTOL, ReachGrid, reach, reach_grid
 from tenstack.statics.results import ContactEvent, Equilibrium
 
 #: Halvings of one path step at most before the point is called unreachable.
-MAX_HALVINGS = 4
+MAX_HALVINGS = 6
 #: Newton iterations and forward evaluations per target (a warm start converges in a few).
 STEP_ITERATIONS = 20
 STEP_EVALUATIONS = 30
@@ -153,9 +153,10 @@ def follow_path(stack: Stack, points: ArrayLike, mode: Mode = "tension",
                                         f"snap-through: {step.why}; the branch is kept, "
                                         f"{dist[k]:.6g} from the path"))
             else:
-                events.append(PathEvent(k, "unreachable", "the path leaves the reachable "
-                                        f"set: the nearest point followed is {dist[k]:.6g} "
-                                        "away"))
+                why = f" ({step.why})" if step.why else ""
+                events.append(PathEvent(k, "unreachable", "the path leaves the set reachable "
+                                        "without a jump: the nearest point followed is "
+                                        f"{dist[k]:.6g} away{why}"))
         elif on[k] and lost:
             events.append(PathEvent(k, "reachable again", "the tip is on the path again"))
         lost = not on[k]
@@ -175,7 +176,8 @@ def _step(problem: Problem, grid: ReachGrid, eq: Equilibrium, u: FloatArray,
           a: FloatArray, b: FloatArray, tol: float, lost: bool) -> _Step:
     """From ``eq`` (command ``u``, tip near ``a``) to path point ``b``: the target moves
     along the segment, its move halved where Newton falls short (at most
-    :data:`MAX_HALVINGS` times); then the nearest point is kept and the rest of the
+    :data:`MAX_HALVINGS` times in a row, never below 2^-MAX_HALVINGS of the segment, so
+    a fold is not approached forever); then the nearest point is kept and the rest of the
     step aimed at ``b``; off the path already (``lost``), straight at ``b``. ``why``
     says why a point was missed (a snap-through the continuation refused, or the
     edge of the reachable set)."""
@@ -189,12 +191,13 @@ def _step(problem: Problem, grid: ReachGrid, eq: Equilibrium, u: FloatArray,
         fit = solve_commands(problem, FromState(problem, eq, u), target, u, grid.lo, grid.hi,
                              iterations=STEP_ITERATIONS, evaluations=STEP_EVALUATIONS)
         ok = fit.error <= tol
-        if fit.equilibrium is not None and (ok or halvings >= MAX_HALVINGS):
+        if fit.equilibrium is not None and (ok or halvings >= MAX_HALVINGS
+                                            or h <= 2.0 ** -MAX_HALVINGS):
             eq, u = fit.equilibrium, fit.u
             contacts += fit.events
             t_done += h
             if ok:
-                h *= 2.0
+                h, halvings = 2.0 * h, 0
             else:
                 why = fit.why
                 h = 1.0 - t_done
