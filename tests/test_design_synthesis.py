@@ -12,7 +12,7 @@ from tenstack.design.synthesis import lumen_excess, stack_for
 from tenstack.io.designfile import load_design, stack_from_table
 from tenstack.io.requirements import load_requirements
 from tenstack.kinematics.bodies import stack_bodies
-from tenstack.statics import equilibrium
+from tenstack.statics import compliance, equilibrium
 
 SMALL = """
 units = { length = "mm", force = "N", angle = "deg" }
@@ -21,6 +21,7 @@ tip_angle = 60
 lumen_diameter = "3 cm"
 tip_load = [0.0, -0.2]
 min_margin = 0.01
+min_stiffness = "50 N/m"
 [search]
 l1 = [4.0, 10.0]
 h1 = [0.0, 3.0]
@@ -72,6 +73,9 @@ def test_chosen_design_meets_every_claim_rechecked_from_rest(run, capsys):
     assert abs(abs(eq.tip[2]) - req.tip_angle) <= 1e-9  # the smallest tension: on the angle
     assert eq.min_eigenvalue >= req.min_margin
     assert lumen_excess(stack, eq.alphas, eq.tip, req.lumen_diameter) <= 0
+    assert req.min_stiffness == pytest.approx(0.05, rel=1e-15)  # "50 N/m" in N/mm
+    c = compliance(stack, eq).compliance[:2, :2]
+    assert 1.0 / np.linalg.norm(c, 2) >= req.min_stiffness
 
 
 def test_same_seed_same_files(run):

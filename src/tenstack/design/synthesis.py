@@ -119,11 +119,13 @@ class Candidate:
             return (1e30, 1e30, 1e30, self.length)
         return (self.tension, self.compliance, -self.margin, self.length)
 
-    def violations(self, req: Requirements) -> tuple[float, float, float]:
-        """(angle short, lumen excess, margin short), each <= 0 when met (pymoo's G)."""
+    def violations(self, req: Requirements) -> tuple[float, float, float, float]:
+        """(angle short, lumen excess, margin short, compliance beyond 1 / min_stiffness
+        per unit of it), each <= 0 when met (pymoo's G)."""
         short = req.tip_angle - self.angle if math.isfinite(self.angle) else req.tip_angle
         return (short, self.lumen if math.isfinite(self.lumen) else 1e30,
-                req.min_margin - self.margin if math.isfinite(self.margin) else 1e30)
+                req.min_margin - self.margin if math.isfinite(self.margin) else 1e30,
+                _stiffness_short(req, self.compliance))
 
     def to_dict(self) -> dict[str, Any]:
         names = dict(zip(VARIABLES, self.x, strict=True))
@@ -181,13 +183,21 @@ def evaluate(req: Requirements, x: Sequence[float]) -> Candidate:
     comp = compliance(stack, eq)
     cxy = float(np.linalg.norm(comp.compliance[:2, :2], 2)) if comp.success else math.inf
     meets = bool(eq.stable and eq.feasible and angle >= req.tip_angle - 1e-9
-                 and lumen <= 0 and eq.min_eigenvalue >= req.min_margin)
-    why = "meets every requirement" if meets else _why(req, eq, angle, lumen)
+                 and lumen <= 0 and eq.min_eigenvalue >= req.min_margin
+                 and _stiffness_short(req, cxy) <= 0)
+    why = "meets every requirement" if meets else _why(req, eq, angle, lumen, cxy)
     return Candidate(xs, tau, angle, lumen, float(eq.min_eigenvalue), cxy, length,
                      bool(eq.feasible), meets, why, tuple(float(a) for a in eq.alphas))
 
 
-def _why(req: Requirements, eq: Equilibrium, angle: float, lumen: float) -> str:
+def _stiffness_short(req: Requirements, compliance: float) -> float:
+    """compliance x min_stiffness - 1 (<= 0: stiff enough; a compliance is >= 0)."""
+    if req.min_stiffness == 0:
+        return -1.0
+    return compliance * req.min_stiffness - 1.0 if math.isfinite(compliance) else 1e30
+
+
+def _why(req: Requirements, eq: Equilibrium, angle: float, lumen: float, cxy: float) -> str:
     out = []
     if not eq.stable:
         out.append("unstable")
@@ -199,6 +209,8 @@ def _why(req: Requirements, eq: Equilibrium, angle: float, lumen: float) -> str:
         out.append(f"leaves the lumen by {lumen:.6g}")
     if eq.min_eigenvalue < req.min_margin:
         out.append(f"margin {eq.min_eigenvalue:.6g} < {req.min_margin:.6g}")
+    if _stiffness_short(req, cxy) > 0:
+        out.append(f"tip stiffness {1 / cxy:.6g} < {req.min_stiffness:.6g}")
     return "; ".join(out)
 
 
@@ -295,7 +307,7 @@ def synthesise(req: Requirements, backend: Backend | None = None,
 
     class _Design(Problem):  # type: ignore[misc]
         def __init__(self) -> None:
-            super().__init__(n_var=len(VARIABLES), n_obj=4, n_ieq_constr=3,
+            super().__init__(n_var=len(VARIABLES), n_obj=4, n_ieq_constr=4,
                              xl=bounds[:, 0], xu=bounds[:, 1])
 
         def _evaluate(self, X: np.ndarray, out: dict[str, Any], *args: Any,

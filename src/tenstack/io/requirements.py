@@ -11,7 +11,9 @@ one cable pulling from rest (tension control, the paper's sec. 6):
 * ``tip_load`` (Fx, Fy) held at the bent pose (the tissue's reaction), the
   pose reached with it applied, stable with at least ``min_margin`` (the
   smallest Hessian eigenvalue on the active tangent space, eq. (11)'s energy
-  units: force x length);
+  units: force x length) and at least ``min_stiffness`` against a further tip
+  force there (1 / the largest tip deflection per unit force, cable tensions
+  held: :func:`~tenstack.statics.compliance`);
 
 and what may vary (:class:`SearchSpace`): bounds of l1, h1, h2, h3, the taper
 lambda = l2 / l1 (:meth:`~tenstack.model.stack.Stack.regular`), the spring
@@ -89,6 +91,7 @@ class Requirements:
     search: SearchSpace
     tip_load: tuple[float, float] = (0.0, 0.0)
     min_margin: float = 0.0
+    min_stiffness: float = 0.0
     optimizer: Optimizer = field(default_factory=Optimizer)
     units: Units = field(default_factory=Units)
 
@@ -104,13 +107,16 @@ class Requirements:
                              f"got {self.tip_load!r}")
         if not (math.isfinite(self.min_margin) and self.min_margin >= 0):
             raise ValueError(f"requirements.min_margin must be >= 0, got {self.min_margin!r}")
+        if not (math.isfinite(self.min_stiffness) and self.min_stiffness >= 0):
+            raise ValueError(f"requirements.min_stiffness must be >= 0, got "
+                             f"{self.min_stiffness!r}")
 
 
 # ------------------------------------------------------------ the requirement file
 
 _TOP = {"units", "requirements", "search", "optimizer"}
 _REQ: dict[str, Kind] = {"tip_angle": "angle", "lumen_diameter": "length",
-                         "min_margin": "energy"}
+                         "min_margin": "energy", "min_stiffness": "stiffness"}
 _SEARCH_KIND: dict[str, Kind] = {"l1": "length", "h1": "length", "h2": "length",
                                  "h3": "length", "lambda": "count", "k": "stiffness",
                                  "free_length_ratio": "count", "segments": "count"}
@@ -158,6 +164,7 @@ def parse_requirements(data: Mapping[str, Any], source: str = "requirements") ->
         return Requirements(vals["tip_angle"], vals["lumen_diameter"],
                             SearchSpace(tuple(bounds)),  # type: ignore[arg-type]
                             (tip_load[0], tip_load[1]), vals.get("min_margin", 0.0),
+                            vals.get("min_stiffness", 0.0),
                             Optimizer(**dict(opt)), units)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{source}: {exc}") from None
