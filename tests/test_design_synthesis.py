@@ -137,3 +137,22 @@ def test_backend_order_does_not_change_the_front(run):
     here, there = synthesise(req), synthesise(req, _Reversed())
     assert [c.x for c in here.front] == [c.x for c in there.front]
     assert here.best == there.best
+
+
+def test_cli_on_a_dask_cluster_writes_the_local_files(run, tmp_path, capsys):
+    pytest.importorskip("distributed")
+    import dask
+    from distributed import LocalCluster
+
+    req, (local, _) = run
+    with dask.config.set({"temporary-directory": str(tmp_path)}), \
+            LocalCluster(n_workers=2, threads_per_worker=1, processes=False, host="127.0.0.1",
+                         protocol="tcp://", dashboard_address="127.0.0.1:0", silence_logs=50,
+                         local_directory=str(tmp_path / "w")) as cluster:
+        stem = tmp_path / "dask"
+        assert main(["design", str(req), "--out", str(stem), "--json",
+                     "--scheduler", cluster.scheduler_address]) == 0
+    capsys.readouterr()
+    for suffix in (".toml", "_front.csv"):
+        assert (tmp_path / f"dask{suffix}").read_bytes() == \
+            (local.parent / f"{local.name}{suffix}").read_bytes()
