@@ -48,8 +48,14 @@ class SnapThrough:
 class ContactEvent:
     """Two bodies came into contact (``kind`` "onset") or separated ("release").
 
-    ``step`` and ``s`` locate it like a snap-through's; ``bodies``, ``point`` and
-    ``feature`` as in :class:`~tenstack.statics.contacts.Contact`.
+    ``step`` and ``s`` locate it like a snap-through's (to the continuation's
+    s tolerance, 1e-9); ``bodies``, ``point`` and ``feature`` as in
+    :class:`~tenstack.statics.contacts.Contact`. ``alphas``: the pose at the
+    event. Along a branch it is the one on the side without the contact (the
+    last before an onset, the first after a release), where the contact's gap
+    (or the distance to the stop) is zero to that tolerance; at a snap-through,
+    where the contact is made or lost in the jump, the pose in contact (where
+    the jump lands, or where it starts).
     """
 
     step: int
@@ -58,6 +64,7 @@ class ContactEvent:
     bodies: tuple[str, str]
     point: tuple[float, float]
     feature: str
+    alphas: tuple[float, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
@@ -223,9 +230,10 @@ class Workspace:
 
     ``grid`` = (values of command 1, values of command 2); arrays are indexed
     [i, j] for (command1[i], command2[j]). Path: command 1 is ramped from rest
-    with command 2 at its first value, then every row i ramps command 2 from
-    its first value (a monotone path from rest to every grid point, as the
-    mechanism would be driven). ``ok`` marks grid points with an equilibrium,
+    with command 2 at its slack end, then every row i drives command 2 from its
+    slack end (the lowest tension, the longest cable: a path from rest to every
+    grid point as the mechanism would be driven, :mod:`tenstack.statics.workspace`);
+    a row stops at its first failure. ``ok`` marks grid points with an equilibrium,
     ``stable`` those with a stable one (the tracked equilibrium is stable
     unless the grid point is itself a loss of stability) at a feasible pose;
     ``feasible``, ``in_contact`` and ``min_clearance`` per grid point.
