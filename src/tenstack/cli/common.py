@@ -41,8 +41,11 @@ LinkOpt = Annotated[list[str] | None, typer.Option(
     "links). Default: h3=h1, l2=lambda*l1")]
 
 
-def _opt(help_: str) -> Any:
-    return typer.Option(help=help_, show_default=False)
+def _opt(help_: str, name: str | None = None) -> Any:
+    """An option without a shown default; ``name`` ending in "_" (a Python
+    keyword such as ``lambda_``) is spelled without it (``--lambda``)."""
+    flag = () if name is None or not name.endswith("_") else (f"--{name.rstrip('_')}",)
+    return typer.Option(*flag, help=help_, show_default=False)
 
 
 #: The design options every command takes: name -> (annotation, help).
@@ -50,6 +53,8 @@ DESIGN_OPTIONS: dict[str, tuple[Any, str]] = {
     **{name: (float | None, text) for name, text in zip(PARAMETERS, (
         "spine link a0b0", "spine link b0c0", "spine link c0d0", "base plate half-width",
         "moving plate half-width"), strict=True)},
+    "lambda_": (float | None, "taper ratio lambda = l2 / l1 > 0 (section 5; instead of "
+                "--l2)"),
     "clearance": (float | None, "distance c >= 0 bodies that are not joined keep (plate and "
                   "link thickness; default: the design file's [contact], else 0: bodies are "
                   "lines)"),
@@ -133,7 +138,7 @@ def _with_options(options: dict[str, tuple[Any, str]], build: Callable[..., Any]
         own = [p.replace(annotation=hints.get(p.name, p.annotation))
                for p in sig.parameters.values() if p.name != target]
         extra = [inspect.Parameter(n, inspect.Parameter.KEYWORD_ONLY, default=None,
-                                   annotation=Annotated[ann, _opt(h)])
+                                   annotation=Annotated[ann, _opt(h, n)])
                  for n, (ann, h) in options.items()]
         params = own + extra
 
@@ -150,11 +155,23 @@ def _with_options(options: dict[str, tuple[Any, str]], build: Callable[..., Any]
 
 
 def build_design(h1: float | None, h2: float | None, h3: float | None, l1: float | None,
-                 l2: float | None, clearance: float | None, design: Path | None) -> Design:
-    """The design from ``--design FILE`` and/or the flags (flags win)."""
+                 l2: float | None, lambda_: float | None, clearance: float | None,
+                 design: Path | None) -> Design:
+    """The design from ``--design FILE`` and/or the flags (flags win); ``--lambda``
+    gives l2 = lambda * l1, as ``lambda`` does in a design file."""
     base = load_design(design) if design is not None else None
-    values = {}
+    if lambda_ is not None:
+        if l2 is not None:
+            raise typer.BadParameter("give --l2 or --lambda, not both")
+        if not (math.isfinite(lambda_) and lambda_ > 0):
+            raise typer.BadParameter(f"--lambda must be finite and > 0, got {lambda_!r}")
+    values: dict[str, float] = {}
     for name, v in zip(PARAMETERS, (h1, h2, h3, l1, l2), strict=True):
+        if v is None and name == "l2" and lambda_ is not None:
+            v = lambda_ * values["l1"]
+            if not math.isfinite(v):
+                raise typer.BadParameter(f"l2 = lambda * l1 = {lambda_!r} * {values['l1']!r} "
+                                         "is not a finite number")
         if v is None:
             if base is None:
                 raise typer.BadParameter(f"missing --{name} (or give --design FILE)")
@@ -224,6 +241,20 @@ def lazy_module(name: str) -> Any:
             return getattr(importlib.import_module(name), attr)
 
     return _Lazy()
+
+
+def require(*modules: str) -> None:
+    """Import the optional ``modules`` a command needs before it writes anything.
+
+    A missing one (or one of its own dependencies) surfaces as a
+    ``ModuleNotFoundError`` named after the optional module, which
+    :func:`tenstack.cli.main` turns into one line naming the extra to install.
+    """
+    for name in modules:
+        try:
+            importlib.import_module(name)
+        except ModuleNotFoundError as exc:
+            raise ModuleNotFoundError(f"no module {name!r}", name=name) from exc
 
 
 def progress_bar(quiet: bool) -> Progress:

@@ -20,6 +20,7 @@ from tenstack.cli.common import (
     console,
     emit_json,
     progress_bar,
+    require,
     table,
 )
 from tenstack.design.space import build_space
@@ -49,8 +50,9 @@ def optimize_cmd(
     link: LinkOpt = None,
     target: Annotated[float | None, typer.Option(help="alpha_sing for --objective energy "
                                                  "(rad, or deg with --deg)")] = None,
-    workspace_tol: Annotated[float, typer.Option(help="|alpha_sing - target| allowed (rad, "
-                                                 "or deg with --deg)")] = 1e-3,
+    workspace_tol: Annotated[float | None, typer.Option(
+        help="|alpha_sing - target| allowed (rad, or deg with --deg; default 1e-3 rad)",
+        show_default=False)] = None,
     tol: Annotated[float | None, typer.Option(help="optimal-set tolerance (rad for "
                                               "alpha_sing; relative for energy)")] = None,
     k: Annotated[float | None, typer.Option(help="spring stiffness k1 = k2 (default 1)",
@@ -97,7 +99,7 @@ def optimize_cmd(
         raise ValueError(f"--seed must lie in [0, 2^32), got {seed}")
     to_rad = math.radians if deg else float
     tgt = None if target is None else to_rad(target)
-    wtol = to_rad(workspace_tol)
+    wtol = 1e-3 if workspace_tol is None else to_rad(workspace_tol)
     if objective == "energy" and tgt is None:
         raise ValueError("--objective energy needs --target ALPHA_SING")
     space = build_space(points, axis or [], link)
@@ -108,6 +110,8 @@ def optimize_cmd(
     grid = None
     if scheduler is not None and workers is not None:
         raise ValueError("give --scheduler or --workers, not both")
+    if scheduler is not None or workers is not None:
+        require("dask", "distributed")
     if method in ("grid", "both"):
         from tenstack.design.distributed import (
             check_scheduler_address,
@@ -142,7 +146,7 @@ def optimize_cmd(
     if json:
         emit_json(out)
     else:
-        _print(out, grid, de, deg, csv)
+        _print(out, grid, de, deg, csv, wtol)
     failed = (grid is not None and not grid.success) or (de is not None and not de.success)
     if failed:
         raise typer.Exit(1)
@@ -152,12 +156,18 @@ def _angle(x: float, deg: bool) -> str:
     return f"{math.degrees(x):.10g} deg" if deg else f"{x:.15g} rad"
 
 
-def _print(out: dict[str, Any], grid: Any, de: Any, deg: bool, csv: Path | None) -> None:
+def _print(out: dict[str, Any], grid: Any, de: Any, deg: bool, csv: Path | None,
+           workspace_tol: float) -> None:
     console.print(f"design space: {grid.space.describe() if grid else ''}".rstrip(": "))
     is_angle = out["objective"] in ("alpha_sing", "pareto", "usable_range")
     if grid is not None:
         if not grid.success:
-            console.print(f"grid search failed: {grid.reason}")
+            hint = ""
+            if out["objective"] == "energy" and grid.target is not None:
+                hint = (f" (target {_angle(grid.target, deg)} +- "
+                        f"{_angle(workspace_tol, deg)}: widen --workspace-tol or "
+                        "raise --points)")
+            console.print(f"grid search failed: {grid.reason}{hint}")
         else:
             value = _angle(grid.best_value, deg) if is_angle else f"{grid.best_value:.12g}"
             label = {"alpha_sing": "alpha_sing max", "energy": "E_t min",

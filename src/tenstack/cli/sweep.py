@@ -15,6 +15,7 @@ from tenstack.cli.common import (
     SpringFlags,
     emit_json,
     progress_bar,
+    require,
     table,
     with_springs,
 )
@@ -64,6 +65,8 @@ def sweep_cmd(
         check_workers(workers)
     if not timeout > 0:
         raise ValueError(f"--timeout must be > 0, got {timeout!r}")
+    require("pyarrow", *(() if scheduler is None and workers is None else
+                         ("dask", "distributed")))
     springs = springs_.applied_to(Springs())
     space = build_space(points, axis or [], link)
     quantities = ("alpha_sing", "total_energy") if energy else ("alpha_sing",)

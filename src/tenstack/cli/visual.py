@@ -26,6 +26,7 @@ from tenstack.cli import app
 from tenstack.cli.common import (
     Segments,
     SpringFlags,
+    require,
     springs_for,
     stack_of,
     with_design,
@@ -150,12 +151,7 @@ def explore_cmd(
     if not 0 <= port <= 65535:
         raise typer.BadParameter(f"--port must lie in [0, 65535], got {port}")
     start = load_design(design) if design is not None else None
-    try:
-        import dash  # noqa: F401
-        import plotly  # noqa: F401
-    except ImportError as exc:
-        raise ValueError(f"the explorer needs the 'explore' extra (pip install "
-                         f"'tenstack[explore]'): {exc}") from None
+    require("dash", "plotly")
     import threading
     import webbrowser
 
