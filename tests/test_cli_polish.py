@@ -164,3 +164,22 @@ def test_single_design_commands_import_no_numba(args):
                        timeout=300, check=False)
     assert p.returncode == 0, p.stderr
     assert p.stderr.strip().splitlines()[-1] == "False"
+
+
+def test_a_compiled_stage_at_zero_says_it_is_compiling():
+    from rich.progress import Progress
+
+    from tenstack.cli.common import COMPILE_NOTE_AFTER, CompileNote
+
+    now = [0.0]
+    bar = Progress(CompileNote(), get_time=lambda: now[0], disable=True)
+    kernels = bar.add_task("grid search", total=10, kernels=True)
+    plain = bar.add_task("figures", total=10)
+    note = CompileNote()
+    task = {t.id: t for t in bar.tasks}
+    assert note.render(task[kernels]).plain == ""          # not yet: a warm cache is fast
+    now[0] = COMPILE_NOTE_AFTER + 1.0
+    assert note.render(task[kernels]).plain == "compiling kernels (first run only)"
+    assert note.render(task[plain]).plain == ""
+    bar.update(kernels, completed=1)
+    assert note.render(task[kernels]).plain == ""

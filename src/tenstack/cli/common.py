@@ -15,8 +15,16 @@ from typing import Annotated, Any, TypeVar
 import typer
 from rich.console import Console
 from rich.markup import escape
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.progress import (
+    BarColumn,
+    Progress,
+    ProgressColumn,
+    Task,
+    TextColumn,
+    TimeElapsedColumn,
+)
 from rich.table import Table
+from rich.text import Text
 
 from tenstack.io.designfile import Design, load_design, stack_from_table
 from tenstack.io.jsonio import to_json
@@ -257,12 +265,30 @@ def require(*modules: str) -> None:
             raise ModuleNotFoundError(f"no module {name!r}", name=name) from exc
 
 
+#: Seconds a compiled stage may sit at 0 % before its bar says it is compiling.
+COMPILE_NOTE_AFTER = 0.5
+
+
+class CompileNote(ProgressColumn):
+    """"compiling kernels (first run only)" beside a task added with
+    ``kernels=True`` while it sits at 0 % (numba compiles on the first call
+    and caches the machine code, so later runs skip this)."""
+
+    def render(self, task: Task) -> Text:
+        waiting = (task.fields.get("kernels") and not task.completed
+                   and (task.elapsed or 0.0) > COMPILE_NOTE_AFTER)
+        return Text("compiling kernels (first run only)" if waiting else "", style="dim")
+
+
 def progress_bar(quiet: bool) -> Progress:
-    """A rich progress bar on stderr (hidden with --quiet or when not a terminal)."""
+    """A rich progress bar on stderr (hidden with --quiet or when not a terminal).
+
+    Add a task with ``kernels=True`` when its first step calls compiled
+    kernels: see :class:`CompileNote`."""
     err = Console(stderr=True)
     return Progress(TextColumn("{task.description:<14}"), BarColumn(), TextColumn(
-        "{task.percentage:>3.0f}%"), TimeElapsedColumn(), console=err, transient=True,
-        disable=quiet or not err.is_terminal)
+        "{task.percentage:>3.0f}%"), TimeElapsedColumn(), CompileNote(), console=err,
+        transient=True, disable=quiet or not err.is_terminal)
 
 
 def emit_json(obj: Any) -> None:

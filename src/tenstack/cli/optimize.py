@@ -127,7 +127,7 @@ def optimize_cmd(
         with progress_bar(quiet or json) as bar, contextlib.ExitStack() as stack:
             client = (stack.enter_context(dask_client(scheduler, workers))
                       if scheduler is not None or workers is not None else None)
-            task = bar.add_task("grid search", total=space.size)
+            task = bar.add_task("grid search", total=space.size, kernels=True)
             grid = grid_search(space, objective, springs=springs, target=tgt,
                                workspace_tol=wtol, tol=tol, chunk_size=chunk_size,
                                progress=lambda d, t: bar.update(task, completed=d),

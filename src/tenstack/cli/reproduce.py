@@ -14,6 +14,8 @@ from tenstack.cli.common import console, emit_json, progress_bar
 
 #: Where ``tenstack reproduce`` writes when no --out is given (relative to the cwd).
 DEFAULT_OUT = Path("tenstack-results")
+#: The stages whose first step compiles numba kernels on a first run (empty cache).
+KERNEL_STAGES = ("grid search",)
 
 
 @app.command("reproduce")
@@ -49,7 +51,7 @@ def reproduce_cmd(
 
         def report(stage: str, done: int, total: int) -> None:
             if stage not in tasks:
-                tasks[stage] = bar.add_task(stage, total=1.0)
+                tasks[stage] = bar.add_task(stage, total=1.0, kernels=stage in KERNEL_STAGES)
                 for other, t in tasks.items():      # earlier stages are finished
                     if other != stage:
                         bar.update(t, completed=1.0)

@@ -73,7 +73,7 @@ def sweep_cmd(
     spec = SweepSpec(space, chunk_size, quantities, springs)
 
     with progress_bar(quiet) as bar:
-        task = bar.add_task("sweep", total=space.size)
+        task = bar.add_task("sweep", total=space.size, kernels=True)
 
         def progress(done: int, total: int) -> None:
             bar.update(task, completed=done, total=total)
