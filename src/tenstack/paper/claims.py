@@ -169,6 +169,7 @@ def max_alpha_is_half_pi(search: SearchResults, study: LambdaStudy, tol: float) 
                         l2_max, search.global_.value),
         verdict_of(all_half_pi and h1_max == 0.0 and bool(np.all(h2_tb == 2.0)),
                    partly=all_half_pi),
+        "reproduced with the correction h2 = 2: "
         f"alpha_sing = pi/2 is reached for every lambda (min over lambda "
         f"{amax.min():.15f}) and only with h1 = 0 (largest h1 in any optimal set: "
         f"{h1_max:g}). 'l2 = 2' cannot be meant: l2 never exceeds {l2_max:.4g} in an "
@@ -196,9 +197,10 @@ def optimal_designs_stable(study: LambdaStudy, cfg: Config) -> Claim:
         "singularity",
         StabilityEvidence(checked, tuple(failures[:20]), len(failures)),
         verdict_of(not failures),
-        f"{checked} optimal designs checked (the {len(rows[0].designs)} chosen "
-        f"designs and "
-        f"{cfg.samples_per_lambda} spread over the optimal set, for each of "
+        f"{checked} optimal designs checked (for each of {len(rows)} values of lambda: "
+        f"the {len(rows[0].designs)} designs the study picks -- one per tie-breaking rule "
+        f"({', '.join(_RULE_NAMES[r] for r in study.rules)}) and the largest-l1 design of "
+        f"the grid -- and {cfg.samples_per_lambda} spread over the optimal set, for each of "
         f"{len(rows)} values of lambda): E''(0) > 0 and E' > 0 on (0, alpha_sing) "
         f"(k1 = k2 = {cfg.k:g}, l0 = {cfg.free_length_ratio:g} x home length); "
         f"{len(failures)} fail.")
@@ -269,6 +271,31 @@ def total_energy_decreases(study: LambdaStudy) -> Claim:
         "taper alone.")
 
 
+#: How the claims name the study's tie-breaking rules.
+_RULE_NAMES = {"largest_l1": "largest l1", "l1_equals_1": "l1 = 1",
+               "smallest_l1": "smallest l1"}
+
+
+def _variation(study: LambdaStudy, rule: str) -> float:
+    """(max - min) / max of E_t over the lambda grid under ``rule``."""
+    et = _series(study, rule, lambda d: d.report.total_energy)
+    return float((et.max() - et.min()) / abs(et).max())
+
+
+#: A relative variation of E_t over the lambda grid below which the curve is
+#: called flat and its argmin not named (0.1 %: no figure of the paper's size
+#: shows it; the quadratures are good to 1e-12, so the argmin is still computed).
+FLAT = 1e-3
+
+
+def _least(study: LambdaStudy, rule: str, at: float) -> str:
+    var = _variation(study, rule)
+    if var < FLAT:
+        return (f"{_RULE_NAMES[rule]}: flat (E_t varies by {var:.1g} of its size over the "
+                "grid: no meaningful minimum)")
+    return f"{_RULE_NAMES[rule]}: at lambda = {at:.4g}"
+
+
 def total_energy_minimal_at_1(study: LambdaStudy) -> Claim:
     """(v) E_t is minimal at lambda = 1 (section 6)."""
     iv = energy_trends(study)
@@ -279,10 +306,10 @@ def total_energy_minimal_at_1(study: LambdaStudy) -> Claim:
         "v", "6", "when lambda = 1, the total energy in a module is minimal", argmin,
         verdict_of(all(a == 1.0 for a in argmin.values.values()),
                    partly=any(a == 1.0 for a in argmin.values.values())),
-        f"argmin of E_t over the lambda grid: {argmin['largest_l1']:.4g} "
-        f"(largest l1), {argmin['l1_equals_1']:.4g} (l1 = 1), "
-        f"{argmin['smallest_l1']:.4g} (smallest l1): the minimum at "
-        "lambda = 1 depends on which optimal design stands for each lambda.")
+        "least E_t over the lambda grid: "
+        + "; ".join(_least(study, rule, argmin[rule]) for rule in study.rules)
+        + ". Whether E_t is least at lambda = 1 depends on which optimal design "
+        "stands for each lambda.")
 
 
 def alpha_range_half_pi(search: SearchResults, tol: float) -> Claim:

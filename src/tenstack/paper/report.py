@@ -1,5 +1,5 @@
 """The written forms of the reproduction: ``results.json``, ``lambda_study.csv``,
-``report.md`` and a self-contained ``report.html``.
+``report.md`` (``report.html`` is :mod:`.report_html`).
 
 Each writer takes the typed :class:`~tenstack.paper.results.PaperResults` and
 returns text; :func:`tenstack.paper.reproduce.write_outputs` writes the files.
@@ -7,10 +7,7 @@ returns text; :func:`tenstack.paper.reproduce.write_outputs` writes the files.
 
 from __future__ import annotations
 
-import base64
-import html
 import math
-import re
 from collections.abc import Mapping, Sequence
 
 from tenstack.io.jsonio import json_ready, to_json
@@ -243,61 +240,4 @@ def _values(best: Mapping[str, float], spec: str) -> str:
     return ", ".join(f"{k} = {v:{spec}}" for k, v in best.items())
 
 
-_CSS = """body{font-family:DejaVu Sans,Helvetica,Arial,sans-serif;max-width:1100px;margin:2em auto;
-padding:0 1em;color:#222;line-height:1.45}table{border-collapse:collapse;margin:1em 0;
-font-size:0.85em}th,td{border:1px solid #ccc;padding:3px 6px;vertical-align:top}
-th{background:#f3f3f3}img{max-width:100%}code{background:#f5f5f5;padding:0 3px}
-.reproduced{color:#2e7d32;font-weight:bold}.differs{color:#c62828;font-weight:bold}
-.partly{color:#b35900;font-weight:bold}figure{margin:1.5em 0}
-figcaption{font-size:0.9em;color:#555}"""
-
-
-def report_html(markdown: str, images: Mapping[str, bytes]) -> str:
-    """One self-contained page: the Markdown report rendered, PNGs inline as base64."""
-    out = ["<!DOCTYPE html><html><head><meta charset='utf-8'>",
-           "<title>tenstack reproduction</title>", f"<style>{_CSS}</style></head><body>"]
-    in_table = False
-    for line in markdown.splitlines():
-        if line.startswith("|"):
-            cells = [c.strip() for c in line.strip("|").split("|")]
-            if set("".join(cells)) <= {"-"}:
-                continue
-            tag = "th" if not in_table else "td"
-            if not in_table:
-                out.append("<table>")
-                in_table = True
-            out.append("<tr>" + "".join(f"<{tag}>{_inline(c)}</{tag}>" for c in cells) + "</tr>")
-            continue
-        if in_table:
-            out.append("</table>")
-            in_table = False
-        if line.startswith("!["):
-            name = line[line.index("(") + 1: line.rindex(")")].removesuffix(".png")
-            data = base64.b64encode(images[name]).decode("ascii")
-            out.append(f"<figure><img alt='{html.escape(name)}' "
-                       f"src='data:image/png;base64,{data}'>")
-        elif line.startswith("*") and line.endswith("*") and not line.startswith("**"):
-            out.append(f"<figcaption>{html.escape(line.strip('*'))}</figcaption></figure>")
-        elif line.startswith("# "):
-            out.append(f"<h1>{_inline(line[2:])}</h1>")
-        elif line.startswith("## "):
-            out.append(f"<h2>{_inline(line[3:])}</h2>")
-        elif line.startswith("- "):
-            out.append(f"<ul><li>{_inline(line[2:])}</li></ul>")
-        elif line.strip():
-            out.append(f"<p>{_inline(line)}</p>")
-    if in_table:
-        out.append("</table>")
-    out.append("</body></html>")
-    return "\n".join(out) + "\n"
-
-
-def _inline(text: str) -> str:
-    t = html.escape(text)
-    t = re.sub(r"\*\*(reproduced|differs|partly)\*\*", r"<span class='\1'>\1</span>", t)
-    t = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", t)
-    t = re.sub(r"`(.+?)`", r"<code>\1</code>", t)
-    return t
-
-
-__all__ = ["FIGURE_CAPTIONS", "report_html", "report_markdown", "results_json", "study_csv"]
+__all__ = ["FIGURE_CAPTIONS", "report_markdown", "results_json", "study_csv"]

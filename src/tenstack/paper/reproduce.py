@@ -33,7 +33,8 @@ from tenstack.paper.equations import (
     singular_angles_check,
 )
 from tenstack.paper.lambda_study import lambda_study
-from tenstack.paper.report import report_html, report_markdown, results_json, study_csv
+from tenstack.paper.report import report_markdown, results_json, study_csv
+from tenstack.paper.report_html import report_html
 from tenstack.paper.results import Config, PaperResults, SearchResults
 
 #: progress(stage, done, total): the CLI turns it into a progress bar.
@@ -124,7 +125,7 @@ def write_outputs(results: PaperResults, out_dir: str | Path, figures: bool = Tr
     paths.append(atomic_write(out / "results.json", results_json(results)))
     paths.append(atomic_write(out / "lambda_study.csv", study_csv(results)))
     paths.append(atomic_write(out / "report.md", md))
-    paths.append(atomic_write(out / "report.html", report_html(md, images)))
+    paths.append(atomic_write(out / "report.html", report_html(results, md, images)))
     return paths
 
 
