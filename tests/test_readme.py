@@ -40,8 +40,6 @@ HOW: dict[str, list[str] | str] = {
         ["sweep", "--out", "big", "--points", "6", "--workers", "2", "-q"],
     # a server that runs until stopped: tests/test_explorer.py drives it
     "tenstack explore": "a server; tests/test_explorer.py drives it in a browser",
-    # needs ffmpeg for .mp4; the .gif is the one run
-    "python docs/make_visuals.py": "rewrites docs/img (minutes); its parts are tested",
 }
 
 
@@ -89,8 +87,11 @@ def console_commands() -> list[tuple[str, list[str]]]:
 
 
 def _norm(text: str) -> str:
+    """Text without table rules and with every run of blanks one blank, so that a
+    table cell wrapped over lines reads as one line (as the README shows it)."""
     text = re.sub(r"in \d+(\.\d+)? s\b", "in N s", text)   # reproduce's run time
-    return re.sub(r"[ \t]+", " ", text)
+    text = re.sub("[\u2500-\u257f]", " ", text)               # box drawing
+    return re.sub(r"\s+", " ", text)
 
 
 def assert_shown(shown: list[str], actual: str) -> None:
@@ -98,7 +99,7 @@ def assert_shown(shown: list[str], actual: str) -> None:
     text, pos = _norm(actual), 0
     for line in shown:
         for piece in _norm(line).split("..."):
-            piece = piece.strip(" │┃")
+            piece = piece.strip()
             if not piece:
                 continue
             at = text.find(piece, pos)
@@ -129,6 +130,21 @@ def test_python_examples_run():
 def test_every_exception_is_still_in_the_readme():
     shown = set(shell_commands()) | {c for c, _ in console_commands()}
     assert set(HOW) <= shown, set(HOW) - shown
+
+
+def test_design_file_examples_load_and_run(tmp_path: Path):
+    """The README's TOML blocks are design files every command reads (the second,
+    the segments one by one, under the first one's [segment] table)."""
+    blocks = _blocks("toml")
+    assert len(blocks) == 2
+    segment = blocks[0].split("[springs]")[0]
+    for i, text in enumerate([blocks[0], segment + blocks[1]]):
+        f = tmp_path / f"design{i}.toml"
+        f.write_text(text)
+        p = run(["stack", "equilibrium", "--design", str(f), "--tensions", "0.1", "0",
+                 "--json"], tmp_path)
+        assert p.returncode == 0, p.stderr
+        assert '"success": true' in p.stdout
 
 
 def _cases() -> list[tuple[str, list[str] | None, list[str]]]:

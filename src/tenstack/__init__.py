@@ -53,6 +53,21 @@ _EXPORTS: dict[str, str] = {
     "global_search": "tenstack.design.optimize",
 }
 
+def load_ipython_extension(ipython: Any) -> None:
+    """``%load_ext tenstack``: segments, stacks and equilibria display themselves
+    in Jupyter (:mod:`tenstack.plotting.notebook`)."""
+    from tenstack.plotting.notebook import load_ipython_extension as load
+
+    load(ipython)
+
+
+def unload_ipython_extension(ipython: Any) -> None:
+    """``%unload_ext tenstack``: the displays removed again."""
+    from tenstack.plotting.notebook import unload_ipython_extension as unload
+
+    unload(ipython)
+
+
 __all__ = [
     "Axis",
     "Design",

@@ -200,8 +200,8 @@ def optimal_designs_stable(study: LambdaStudy, cfg: Config) -> Claim:
         f"{checked} optimal designs checked (for each of {len(rows)} values of lambda: "
         f"the {len(rows[0].designs)} designs the study picks -- one per tie-breaking rule "
         f"({', '.join(_RULE_NAMES[r] for r in study.rules)}) and the largest-l1 design of "
-        f"the grid -- and {cfg.samples_per_lambda} spread over the optimal set, for each of "
-        f"{len(rows)} values of lambda): E''(0) > 0 and E' > 0 on (0, alpha_sing) "
+        f"the grid -- and {cfg.samples_per_lambda} spread over the optimal set): "
+        "E''(0) > 0 and E' > 0 on (0, alpha_sing) "
         f"(k1 = k2 = {cfg.k:g}, l0 = {cfg.free_length_ratio:g} x home length); "
         f"{len(failures)} fail.")
 
