@@ -31,30 +31,84 @@ FIG1_SEGMENT = (0.4, 1.0, 0.4, 1.0, 0.8)
 FIG1_ALPHA = 0.3
 
 
+#: Where Fig. 1 writes each point name of segment A, in points from the point:
+#: beside the spine, outside the plates' ends, below the base plate, so no label
+#: sits on a joint, a link or a plate.
+_FIG1_LABELS: dict[str, tuple[float, float, str, str]] = {
+    "a0": (0, -5, "center", "top"), "b0": (-6, 0, "right", "center"),
+    "c0": (-6, 0, "right", "center"), "d0": (-5, 5, "right", "bottom"),
+    "a1": (-5, 0, "right", "center"), "a2": (5, 0, "left", "center"),
+    "d1": (-5, 0, "right", "center"), "d2": (5, 0, "left", "center"),
+}
+
+
+def _fig1_legend(fig: Figure) -> None:
+    from matplotlib.lines import Line2D
+
+    def zigzag() -> Line2D:
+        return Line2D([], [], color=style.SPINE_COLOR, lw=style.THIN, marker=r"$\wedge\vee$",
+                      ms=9, ls="none")
+
+    handles = [Line2D([], [], color=style.CABLE_COLORS[0], lw=style.THIN),
+               Line2D([], [], color=style.CABLE_COLORS[1], lw=style.THIN), zigzag(),
+               Line2D([], [], color=style.SPINE_COLOR, lw=style.LINE_WIDTH, marker="o",
+                      ms=style.MARKER_SIZE * 0.8, mfc="white"),
+               Line2D([], [], color=style.PLATE_COLOR, lw=style.LINE_WIDTH * 1.8)]
+    fig.legend(handles, ["cable, loop 1 (left)", "cable, loop 2 (right)",
+                         "spring (beside its cable)", "spine links and joints",
+                         "plates (coloured: moving plate)"],
+               loc="lower center", ncols=5, frameon=False, fontsize=style.FONT_SIZE - 2,
+               handlelength=2.2, columnspacing=1.2)
+
+
 def figure_stack(segment: Segment, alpha: float = 0.3, n: int = 3) -> Figure:
     """Fig. 1: the regular stack A, B, C at home (left) and at alpha_i = ``alpha`` (right).
 
-    Segment A's points carry the paper's names (A0 ... D2); B and C are named.
+    Cables are drawn as cables (thin, straight, loop 1 red, loop 2 blue) and
+    each segment's springs as springs beside them (they act along the same
+    line); segment A's points carry the paper's names (A0 ... D2) off the
+    bodies; a legend, a scale bar and the base frame (origin A0) complete it.
     Each moving plate is drawn in its segment's colour (it is also the base
     plate of the segment above).
     """
     stack = Stack.regular(segment, n)
-    fig, axes = mpl.new_figure(style.PAGE_WIDTH, style.PAGE_WIDTH * 0.5, ncols=2)
+    fig, axes = mpl.new_figure(style.PAGE_WIDTH, style.PAGE_WIDTH * 0.56, ncols=2)
+    width = 0.06 * segment.l1
     with style.use():
         groups = []
         for ax, a, title in ((axes[0], 0.0, r"home pose, $\alpha_i = 0$"),
-                             (axes[1], alpha, rf"$\alpha_i = {alpha:g}$")):
+                             (axes[1], alpha, rf"$\alpha_i = {alpha:g}$ rad")):
             alphas = np.full(n, a)
             pts = world_points(stack, alphas)
             mpl.draw_stack(ax, stack, alphas, labels=False)
             for i in reversed(range(n)):   # top first, so each moving plate ends on top
                 mpl.draw_segment(ax, pts[i], style.segment_color(i))
-            mpl.label_points(ax, pts[0], fan=False)
+                for (u, v), side in ((("a1", "d1"), -1.0), (("a2", "d2"), 1.0)):
+                    # the spring on the inner side of its cable
+                    mpl.draw_spring(ax, pts[i][u], pts[i][v], width,
+                                    offset=side * 1.6 * width)
+            if a == 0.0:
+                for k, (dx, dy, ha, va) in _FIG1_LABELS.items():
+                    ax.annotate(k.upper(), tuple(pts[0][k]), xytext=(dx, dy),
+                                textcoords="offset points", ha=ha, va=va,
+                                fontsize=style.FONT_SIZE - 2, color=style.SPINE_COLOR)
             groups.append([v for p in pts for v in p.values()])
             ax.set_title(title)
             mpl.axes_off(ax)
-        mpl.same_scale(axes, groups, pad=0.1)
-        fig.tight_layout()
+        mpl.same_scale(axes, groups, pad=0.12)
+        base = world_points(stack, np.zeros(n))[0]
+        x0, y0 = axes[0].get_xlim()[0], float(base["a0"][1])
+        mpl.frame_arrows(axes[0], (x0 + 0.05 * segment.l1, y0 + 0.25 * segment.l1),
+                         0.35 * segment.l1)
+        axes[0].annotate("base frame\n(origin A0)", (x0 + 0.05 * segment.l1,
+                                                      y0 + 0.25 * segment.l1),
+                         xytext=(0, -4), textcoords="offset points", ha="left", va="top",
+                         fontsize=style.FONT_SIZE - 3, color=style.SPINE_COLOR)
+        xr = axes[1].get_xlim()[1]
+        mpl.scale_bar(axes[1], (xr - 0.15 * segment.l1 - 0.5 * segment.l1, y0 - 0.1),
+                      0.5 * segment.l1, f"{0.5 * segment.l1:g} (A's l1 = {segment.l1:g})")
+        _fig1_legend(fig)
+        fig.tight_layout(rect=(0, 0.07, 1, 1))
     return fig
 
 
@@ -108,57 +162,72 @@ def figure_energy_examples(stable: Segment, unstable: Segment, springs: Springs)
     return fig
 
 
-def figure_lambda_study(study: LambdaStudy, rule: str = "largest_l1") -> Figure:
-    """Fig. 4: l1 and l2 of the optimal designs against lambda, and their energies.
+#: Fig. 4's tie-breaking rules: study key -> (label, colour, marker).
+FIG4_RULES: dict[str, tuple[str, str, str]] = {
+    "largest_l1": ("largest $l_1$", style.L1_COLOR, "o"),
+    "l1_equals_1": ("$l_1 = 1$", style.SEGMENT_COLORS[1], "s"),
+    "smallest_l1": ("smallest $l_1$", style.SEGMENT_COLORS[2], "^"),
+}
+#: The unit of every energy of the figures: E = k (rho - l0)^2 / 2 (eq. 11).
+ENERGY_UNIT = r"$k\,\ell^2$"
 
-    ``study`` is :func:`tenstack.paper.lambda_study.lambda_study`'s result. The band is
-    the whole optimal interval of l1 (and of l2 = lambda l1) at each lambda.
+
+def figure_lambda_study(study: LambdaStudy) -> Figure:
+    """Fig. 4: the optimal designs against lambda under each tie-breaking rule.
+
+    ``study`` is :func:`tenstack.paper.lambda_study.lambda_study`'s result. Left:
+    the whole optimal interval of l1 (band) and of l2 = lambda l1 (hatched), and
+    the l1 each rule picks. Middle: E_t of each rule's design, right: E(pi/2) -
+    E(0) of each (claims iii-v rest on these curves; log scale, as the rules'
+    designs differ in size by orders of magnitude and E grows with its square).
+    Crosses: designs not stable up to the singularity.
     """
     rows = study.rows
     lam = np.array([r.lambda_ for r in rows])
-    l1 = np.array([r.designs[rule].segment.l1 for r in rows])
-    l2 = np.array([r.designs[rule].segment.l2 for r in rows])
     lo = np.array([r.l1_grid_min for r in rows])
     hi = np.array([r.l1_sup for r in rows])
-    fig, axes = mpl.new_figure(style.PAGE_WIDTH, style.PAGE_WIDTH * 0.42, ncols=2)
+    fig, axes = mpl.new_figure(style.PAGE_WIDTH, style.PAGE_WIDTH * 0.36, ncols=3)
+    rules = [r for r in FIG4_RULES if r in study.rules]
     with style.use():
         ax = axes[0]
         ax.fill_between(lam, lo, hi, color=style.L1_COLOR, alpha=style.BAND_ALPHA, lw=0,
-                        label=r"optimal $l_1$ interval")
+                        label=r"optimal $l_1$")
         ax.fill_between(lam, lam * lo, lam * hi, facecolor="none", edgecolor=style.L2_COLOR,
-                        hatch="////", lw=0, alpha=0.5, label=r"optimal $l_2$ interval")
-        ax.plot(lam, l1, color=style.L1_COLOR, marker="o", ms=3, label=r"$l_1$ (largest)")
-        ax.plot(lam, l2, color=style.L2_COLOR, marker="o", ms=3, label=r"$l_2 = \lambda l_1$")
+                        hatch="////", lw=0, alpha=0.5, label=r"optimal $l_2 = \lambda l_1$")
+        for rule in rules:
+            label, color, marker = FIG4_RULES[rule]
+            ax.plot(lam, [r.designs[rule].segment.l1 for r in rows], color=color,
+                    marker=marker, ms=2.5, lw=style.THIN, label=f"$l_1$ of {label}")
         ax.set_xlabel(r"$\lambda$")
-        ax.set_ylabel("length")
-        ax.set_ylim(0, 4.7)
-        ax.set_title(r"optimal designs ($\alpha_{sing} = \pi/2$, $h_1 = 0$)")
-        ax.legend(frameon=False, loc="upper right")
-        ax = axes[1]
-        d = [r.designs[rule] for r in rows]
-        ax.plot(lam, [x.report.E_home for x in d], marker="o", ms=3,
-                color=style.SEGMENT_COLORS[0], label=r"$E(0)$")
-        ax.plot(lam, [x.report.E_sing for x in d], marker="s", ms=3,
-                color=style.SEGMENT_COLORS[2], label=r"$E(\alpha_{sing})$")
-        ax.plot(lam, [x.delta_E for x in d], ls="--", color=style.SEGMENT_COLORS[3],
-                label=r"$E(\alpha_{sing}) - E(0)$")
-        ax.plot(lam, [x.report.total_energy for x in d], marker="^", ms=3,
-                color=style.SEGMENT_COLORS[1], label=r"$E_t$")
-        bad = [i for i, x in enumerate(d) if x.report.home != "stable"
-               or not x.report.stable_up_to_singularity]
-        if bad:
-            ax.plot(lam[bad], [d[i].report.total_energy for i in bad], "x", color=style.ACCENT,
-                    ms=7, label="not stable")
-        ax.set_xlabel(r"$\lambda$")
-        ax.set_ylabel(r"energy ($k = 1$)")
-        ax.set_title("stability of the optimal designs")
-        ax.legend(frameon=False, loc="upper right")
+        ax.set_ylabel(r"length $\ell$")
+        ax.set_ylim(0, 4.9)
+        ax.set_title(r"optimal designs ($\alpha_{sing} = \pi/2$)")
+        ax.legend(frameon=False, loc="upper right", fontsize=style.FONT_SIZE - 2.5)
+        for ax, value, title, scale in (
+                (axes[1], lambda d: d.report.total_energy, r"total energy $E_t$", "linear"),
+                (axes[2], lambda d: d.delta_E, r"$E(\pi/2) - E(0)$", "log")):
+            for rule in rules:
+                label, color, marker = FIG4_RULES[rule]
+                d = [r.designs[rule] for r in rows]
+                ax.plot(lam, [value(x) for x in d], color=color, marker=marker, ms=2.5,
+                        lw=style.THIN, label=label)
+                bad = [i for i, x in enumerate(d) if x.report.home != "stable"
+                       or not x.report.stable_up_to_singularity]
+                if bad:
+                    ax.plot(lam[bad], [value(d[i]) for i in bad], "x", color=style.ACCENT,
+                            ms=7, label="not stable")
+            ax.set_yscale(scale)
+            ax.set_xlabel(r"$\lambda$")
+            ax.set_ylabel(f"energy [{ENERGY_UNIT}]")
+            ax.set_title(title)
+            ax.legend(frameon=False, fontsize=style.FONT_SIZE - 2, title="tie-break",
+                      title_fontsize=style.FONT_SIZE - 2)
         # where the widest optimal segment stops at the bound l1 < 4.5
         clipped = [r.lambda_ for r in rows if r.l1_sup_clipped_by_bound]
         if clipped:
             for a in axes:
                 a.axvline(max(clipped), color=style.SINGULAR_COLOR, ls=":", lw=style.THIN)
-            axes[0].annotate(r"$l_1 < 4.5$ bound", (max(clipped), 4.5), xytext=(4, -2),
+            axes[0].annotate(r"$l_1 < 4.5$", (max(clipped), 4.5), xytext=(8, 4),
                              textcoords="offset points", va="top",
                              fontsize=style.FONT_SIZE - 2, color=style.SPINE_COLOR)
         fig.tight_layout()

@@ -17,16 +17,22 @@ HALF_PI = math.pi / 2
 
 FIGURE_CAPTIONS = {
     "fig1_stack": "Fig. 1 - three segments A, B, C stacked (regular stack, each segment the one "
-                  "below scaled by lambda), home pose (left) and alpha_i = 0.3 (right). Segment "
-                  "A: h1 = h3 = 0.4, h2 = 1, l1 = 1, l2 = 0.8 (the paper gives no dimensions).",
+                  "below scaled by lambda), home pose (left) and alpha_i = 0.3 rad (right): "
+                  "cables thin and straight (loop 1 red, loop 2 blue), each spring drawn "
+                  "beside its cable (they act along the same line), the base frame with its "
+                  "origin at A0 and a scale bar. Segment A: h1 = h3 = 0.4, h2 = 1, l1 = 1, "
+                  "l2 = 0.8 (the paper gives no dimensions).",
     "fig2_singular": "Fig. 2 - the four singular configurations of loop 1 for "
                      "h1 = h2 = h3 = l1 = l2 = 1 (eq. 10); loop 1's cable a1d1 in red.",
     "fig3_energy": "Fig. 3 - E(alpha) for the stable example h1 = 0, h2 = 1, h3 = 0, l1 = l2 = 1 "
                    "(left) and the unstable one h1 = h2 = h3 = l1 = 1, l2 = 1/2 (right), k = 1, "
                    "l0 = 0.4 x home length; dashed: +-alpha_sing.",
-    "fig4_lambda": "Fig. 4 - left: l1 (black) and l2 (blue) of the optimal designs against "
-                   "lambda (largest-l1 tie-break; band: the whole optimal interval). Right: "
-                   "E(0), E(alpha_sing) and E_t of those designs.",
+    "fig4_lambda": "Fig. 4 - the optimal designs against lambda under each tie-breaking rule "
+                   "(largest l1, l1 = 1, smallest l1). Left: the whole optimal interval of l1 "
+                   "(band) and of l2 = lambda l1 (hatched) and the l1 each rule picks. Middle: "
+                   "the total energy E_t of each rule's design; right: E(pi/2) - E(0) (log "
+                   "scale). Energies in units of k x length^2 (k = 1); claims (iii)-(v) rest "
+                   "on these curves.",
     "fig5_contact": "Fig. 5 (not in the paper) - section 5 on the usable range "
                     "min(alpha_sing, alpha_contact). Left: the optimal l1 band against lambda "
                     "without clearance (grey, Fig. 4's) and with the clearance c (hatched), "

@@ -220,6 +220,52 @@ def label_points(ax: Axes, pts: Mapping[str, FloatArray], fan: bool = True) -> N
                     fontsize=style.FONT_SIZE - 2, color=style.SPINE_COLOR)
 
 
+def draw_spring(ax: Axes, p: FloatArray, q: FloatArray, width: float, offset: float = 0.0,
+                color: str = style.SPINE_COLOR, coils: int = 7, alpha: float = 1.0) -> None:
+    """A spring from ``p`` to ``q`` as a zigzag of ``coils`` turns and ``width``,
+    straight for the first and last fifth, drawn ``offset`` to the left of the
+    line p -> q (beside a cable on the same line, so both stay visible)."""
+    p, q = np.asarray(p, dtype=float), np.asarray(q, dtype=float)
+    d = q - p
+    length = float(np.hypot(*d))
+    if length == 0.0:
+        return
+    u = d / length
+    n = np.array([-u[1], u[0]])
+    t = np.concatenate([[0.0, 0.2], np.linspace(0.2, 0.8, 2 * coils + 1)[1:-1], [0.8, 1.0]])
+    side = np.zeros_like(t)
+    side[2:-2] = np.where(np.arange(len(t) - 4) % 2 == 0, 0.5, -0.5) * width
+    xy = p + np.outer(t * length, u) + np.outer(side + offset, n)
+    ax.plot(xy[:, 0], xy[:, 1], color=color, lw=style.THIN * 0.9, alpha=alpha,
+            solid_joinstyle="miter")
+
+
+def scale_bar(ax: Axes, origin: Sequence[float], length: float, label: str) -> None:
+    """A horizontal scale bar of ``length`` (data units) from ``origin``, labelled below."""
+    x, y = float(origin[0]), float(origin[1])
+    ax.plot([x, x + length], [y, y], color=style.SPINE_COLOR, lw=style.LINE_WIDTH,
+            solid_capstyle="butt")
+    for end in (x, x + length):
+        ax.plot([end, end], [y - 0.02 * length, y + 0.02 * length], color=style.SPINE_COLOR,
+                lw=style.THIN)
+    ax.annotate(label, (x + length / 2, y), xytext=(0, -4), textcoords="offset points",
+                ha="center", va="top", fontsize=style.FONT_SIZE - 2, color=style.SPINE_COLOR)
+
+
+def frame_arrows(ax: Axes, origin: Sequence[float], length: float,
+                 names: tuple[str, str] = ("$x_0$", "$y_0$")) -> None:
+    """A right-handed frame's x and y axes as arrows of ``length`` from ``origin``."""
+    o = np.asarray(origin, dtype=float)
+    for k, (vec, name) in enumerate(zip(((1.0, 0.0), (0.0, 1.0)), names, strict=True)):
+        tip = o + length * np.asarray(vec)
+        ax.annotate("", tip, o, arrowprops={"arrowstyle": "-|>", "color": style.SPINE_COLOR,
+                                            "lw": style.THIN, "shrinkA": 0, "shrinkB": 0})
+        ax.annotate(name, tuple(tip), xytext=(3, 0) if k == 0 else (0, 3),
+                    textcoords="offset points", ha="left" if k == 0 else "center",
+                    va="center" if k == 0 else "bottom", fontsize=style.FONT_SIZE - 2,
+                    color=style.SPINE_COLOR)
+
+
 def axes_off(ax: Axes) -> None:
     """No grid, ticks or spines: a drawing, not a plot."""
     ax.grid(False)
