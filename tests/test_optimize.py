@@ -136,10 +136,20 @@ def test_pareto_front_is_non_dominated_and_complete() -> None:
     for x, y in zip(fa, fe, strict=True):
         dominated = (a >= x) & (et <= y) & ((a > x) | (et < y))
         assert not dominated.any()
-    # every grid point is dominated by, or equal to, a front point
+    # every usable grid point is dominated by, or equal to, a front point (designs
+    # singular at home, alpha_sing = 0, are left out of the front)
     for x, y in zip(a, et, strict=True):
-        assert np.any((fa >= x) & (fe <= y))
-    assert np.all(np.diff(fa) > 0)
+        assert x <= 0 or np.any((fa >= x) & (fe <= y))
+    assert np.all(np.diff(fa) > 0) and np.all(fa > 0)
+
+
+def test_pareto_front_leaves_out_designs_singular_at_home() -> None:
+    space = DesignSpace((Axis("h1", 0, 1, 3), Axis("h2", 0, 2, 5), Axis.fixed("l1", 1.0),
+                         Axis("lambda", 0.2, 1, 3)), ("h3=h1", "l2=lambda*l1"))
+    rows, a = _all(space)
+    assert np.any(a == 0)                      # h1 = h2 = h3 = 0 is singular at home
+    r = grid_search(space, "pareto")
+    assert r.success and np.all(r.optimal["alpha_sing"] > 0)
 
 
 def test_progress_reports_every_design() -> None:

@@ -5,7 +5,10 @@ Objectives (eq. 12 and the abstract's "same workspace, different stability"):
 * ``"alpha_sing"`` -- maximise alpha_sing (eq. 12), the travel of a segment;
 * ``"energy"`` -- minimise the total energy E_t (section 4) among the designs
   whose alpha_sing lies within ``workspace_tol`` of a given ``target``;
-* ``"pareto"`` -- the designs not dominated in (alpha_sing up, E_t down);
+* ``"pareto"`` -- the designs not dominated in (alpha_sing up, E_t down),
+  among those with alpha_sing > 0 (a design singular at home, alpha_sing = 0,
+  has E_t = 0 over an empty range: it would sit on every front while no
+  mechanism can use it);
 * ``"usable_range"`` -- maximise min(alpha_sing, alpha_contact) at a given
   clearance: eq. (12) on the poses a real segment can take (its bodies do not
   pass through each other, :mod:`tenstack.analysis.contact`).
@@ -276,16 +279,18 @@ def _threshold(objective: str, best: float, tol: float) -> float:
 
 def _pareto(space: DesignSpace, springs: Springs, chunk_size: int, keep: int,
             progress: ProgressCallback | None, backend: Backend | None = None) -> GridResult:
-    """Non-dominated designs for (alpha_sing max, E_t min), streamed chunk by chunk."""
+    """Non-dominated designs for (alpha_sing max, E_t min), streamed chunk by chunk;
+    degenerate designs (alpha_sing = 0: singular at home) are left out."""
     front_idx = np.empty(0, dtype=np.int64)
     front_a = np.empty(0)
     front_e = np.empty(0)
     done = 0
     for start, stop, _s, a, et in _scored_chunks(space, chunk_size, "pareto", springs, None,
                                                  0.0, backend):
-        idx = np.concatenate([front_idx, np.arange(start, stop, dtype=np.int64)])
-        aa = np.concatenate([front_a, a])
-        ee = np.concatenate([front_e, et])
+        usable = a > 0.0
+        idx = np.concatenate([front_idx, np.arange(start, stop, dtype=np.int64)[usable]])
+        aa = np.concatenate([front_a, a[usable]])
+        ee = np.concatenate([front_e, et[usable]])
         keep_mask = _non_dominated(aa, ee, idx)
         front_idx, front_a, front_e = idx[keep_mask], aa[keep_mask], ee[keep_mask]
         done += stop - start
@@ -298,7 +303,8 @@ def _pareto(space: DesignSpace, springs: Springs, chunk_size: int, keep: int,
     rows["total_energy"] = front_e[:keep]
     ranges = {k: (float(v.min()), float(v.max())) for k, v in rows.items()}
     top = {k: float(v[-1]) for k, v in rows.items()} if front_idx.size else {}
-    return GridResult(bool(front_idx.size), "" if front_idx.size else "empty design space",
+    return GridResult(bool(front_idx.size), "" if front_idx.size else
+                      "no design with alpha_sing > 0 in the space",
                       "pareto", space, done, float(front_a.max()) if front_a.size else math.nan,
                       top, 0.0, int(front_idx.size), ranges, rows,
                       bool(front_idx.size > keep))

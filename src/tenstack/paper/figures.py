@@ -9,7 +9,9 @@ same bytes).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -23,7 +25,7 @@ from tenstack.model.springs import Springs
 from tenstack.model.stack import Stack
 from tenstack.paper.contact_results import ContactStudy
 from tenstack.paper.equations import SINGULAR_EXAMPLE, STABLE_EXAMPLE, UNSTABLE_EXAMPLE
-from tenstack.paper.results import LambdaStudy
+from tenstack.paper.results import LambdaStudy, StudyDesign
 from tenstack.plotting import mpl, style
 
 #: Fig. 1 gives no dimensions; a tapered segment with all three links visible.
@@ -168,8 +170,6 @@ FIG4_RULES: dict[str, tuple[str, str, str]] = {
     "l1_equals_1": ("$l_1 = 1$", style.SEGMENT_COLORS[1], "s"),
     "smallest_l1": ("smallest $l_1$", style.SEGMENT_COLORS[2], "^"),
 }
-#: The unit of every energy of the figures: E = k (rho - l0)^2 / 2 (eq. 11).
-ENERGY_UNIT = r"$k\,\ell^2$"
 
 
 def figure_lambda_study(study: LambdaStudy) -> Figure:
@@ -203,9 +203,10 @@ def figure_lambda_study(study: LambdaStudy) -> Figure:
         ax.set_ylim(0, 4.9)
         ax.set_title(r"optimal designs ($\alpha_{sing} = \pi/2$)")
         ax.legend(frameon=False, loc="upper right", fontsize=style.FONT_SIZE - 2.5)
-        for ax, value, title, scale in (
-                (axes[1], lambda d: d.report.total_energy, r"total energy $E_t$", "linear"),
-                (axes[2], lambda d: d.delta_E, r"$E(\pi/2) - E(0)$", "log")):
+        panels: tuple[tuple[Any, Callable[[StudyDesign], float], str, str], ...] = (
+            (axes[1], lambda d: d.report.total_energy, r"total energy $E_t$", "linear"),
+            (axes[2], lambda d: d.delta_E, r"$E(\pi/2) - E(0)$", "log"))
+        for ax, value, title, scale in panels:
             for rule in rules:
                 label, color, marker = FIG4_RULES[rule]
                 d = [r.designs[rule] for r in rows]
@@ -218,7 +219,7 @@ def figure_lambda_study(study: LambdaStudy) -> Figure:
                             ms=7, label="not stable")
             ax.set_yscale(scale)
             ax.set_xlabel(r"$\lambda$")
-            ax.set_ylabel(f"energy [{ENERGY_UNIT}]")
+            ax.set_ylabel(f"energy [{style.ENERGY_UNIT_TEX}]")
             ax.set_title(title)
             ax.legend(frameon=False, fontsize=style.FONT_SIZE - 2, title="tie-break",
                       title_fontsize=style.FONT_SIZE - 2)

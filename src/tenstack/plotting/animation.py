@@ -160,15 +160,14 @@ def _margins(fig: Figure, w: int, h: int) -> None:
                         top=max(0.6, 1 - 40 / h), wspace=0.25)
 
 
-def _degree_ticks(ax: Any, alpha_sing: float) -> None:
-    """Label an axis of radians in degrees (display only; the data stay radians)."""
-    from matplotlib.ticker import FuncFormatter, MultipleLocator
+def _radian_ticks(ax: Any, alpha_sing: float) -> None:
+    """An axis of alpha in radians, ticks spaced to the range shown (radians, as
+    everywhere else in tenstack)."""
+    from matplotlib.ticker import MultipleLocator
 
-    step = 15.0 if alpha_sing > math.radians(40) else 10.0 if alpha_sing > math.radians(15) \
-        else 5.0
-    ax.xaxis.set_major_locator(MultipleLocator(math.radians(step)))
-    ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _pos: f"{math.degrees(x):.0f}°"))
-    ax.set_xlabel("α")
+    step = 0.5 if alpha_sing > 1.0 else 0.25 if alpha_sing > 0.4 else 0.1
+    ax.xaxis.set_major_locator(MultipleLocator(step))
+    ax.set_xlabel(r"$\alpha$ [rad]")
 
 
 _BEYOND = r"  beyond $\alpha_\mathrm{sing}$"
@@ -229,12 +228,12 @@ def segment_animation(segment: Segment, springs: Springs | None = None, *,
         for side in ("left", "bottom"):
             ax_m.spines[side].set_visible(False)
         mpl.energy_curve(ax_e, segment, springs, alpha_sing=a_s)
-        _degree_ticks(ax_e, a_s)
+        _radian_ticks(ax_e, a_s)
         verdict = ("stable to ±" + r"$\alpha_\mathrm{sing}$" if report.stable_up_to_singularity
                    else f"home {report.home}" if report.home != "stable"
                    else "not stable to the limits")
-        ax_e.set_title(rf"$E(\alpha)$,  $\alpha_\mathrm{{sing}}$ = {math.degrees(a_s):.2f}°,  "
-                       + verdict, loc="left")
+        ax_e.set_title(rf"$E(\alpha)$ [{style.ENERGY_UNIT_TEX}],  "
+                       rf"$\alpha_\mathrm{{sing}}$ = {a_s:.4f} rad,  " + verdict, loc="left")
         (marker,) = ax_e.plot([], [], "o", color=style.ACCENT, ms=style.MARKER_SIZE * 2,
                               zorder=5)
         cursor = ax_e.axvline(0.0, color=style.ACCENT, lw=style.THIN, alpha=0.5)
@@ -248,7 +247,7 @@ def segment_animation(segment: Segment, springs: Springs | None = None, *,
         scratch.collect(ax_m, lambda: mpl.draw_segment(ax_m, segment.points(a), labels=True))
         marker.set_data([a], [float(e_now[i])])
         cursor.set_xdata([a, a])
-        title.set_text(rf"$\alpha$ = {math.degrees(a):+.1f}°  $\rho_1$ = {rho1[i]:.3f}  "
+        title.set_text(rf"$\alpha$ = {a:+.3f} rad  $\rho_1$ = {rho1[i]:.3f}  "
                        rf"$\rho_2$ = {rho2[i]:.3f}")
 
     return Animation(fig, frames, fps, draw)
@@ -342,7 +341,7 @@ def stack_animation(stack: Stack, traj: Trajectory, *, show: str | None = None,
         cursor.set_xdata([i, i])
         marks.set_data([i, i], values[i] if ok[i] else [np.nan, np.nan])
         caption.set_text("\n".join(
-            f"α{n} {math.degrees(a):+.1f}°" + (_BEYOND if abs(a) > lim else "")
+            f"α{n} {a:+.3f} rad" + (_BEYOND if abs(a) > lim else "")
             for n, a, lim in zip(names, alphas[i], limits, strict=True)))
         if not ok[i]:
             status.set_text("no equilibrium for this command")

@@ -143,7 +143,7 @@ def energy_curve(ax: Axes, segment: Segment, springs: Springs, samples: int = 80
     ax.plot(x, e, color=style.SEGMENT_COLORS[0], label=label)
     mark_singular_limits(ax, a_s)
     ax.set_xlabel(r"$\alpha$ [rad]")
-    ax.set_ylabel(r"$E$")
+    ax.set_ylabel(rf"$E$ [{style.ENERGY_UNIT_TEX}]")
     return x, e
 
 
@@ -258,9 +258,10 @@ def frame_arrows(ax: Axes, origin: Sequence[float], length: float,
     o = np.asarray(origin, dtype=float)
     for k, (vec, name) in enumerate(zip(((1.0, 0.0), (0.0, 1.0)), names, strict=True)):
         tip = o + length * np.asarray(vec)
-        ax.annotate("", tip, o, arrowprops={"arrowstyle": "-|>", "color": style.SPINE_COLOR,
-                                            "lw": style.THIN, "shrinkA": 0, "shrinkB": 0})
-        ax.annotate(name, tuple(tip), xytext=(3, 0) if k == 0 else (0, 3),
+        ax.annotate("", (float(tip[0]), float(tip[1])), (float(o[0]), float(o[1])),
+                    arrowprops={"arrowstyle": "-|>", "color": style.SPINE_COLOR,
+                               "lw": style.THIN, "shrinkA": 0, "shrinkB": 0})
+        ax.annotate(name, (float(tip[0]), float(tip[1])), xytext=(3, 0) if k == 0 else (0, 3),
                     textcoords="offset points", ha="left" if k == 0 else "center",
                     va="center" if k == 0 else "bottom", fontsize=style.FONT_SIZE - 2,
                     color=style.SPINE_COLOR)

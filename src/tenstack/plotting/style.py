@@ -25,6 +25,11 @@ L1_COLOR = "#000000"
 L2_COLOR = "#1565c0"
 BAND_ALPHA = 0.18
 
+#: The unit of every spring energy shown: E = k (rho - l0)^2 / 2 (eq. 11), with k
+#: a stiffness (force per length) and l a length, so E is in k l^2.
+ENERGY_UNIT = "k·l²"
+ENERGY_UNIT_TEX = r"$k\,l^2$"
+
 LINE_WIDTH = 1.6
 THIN = 0.9
 MARKER_SIZE = 4.0
