@@ -183,3 +183,22 @@ def test_a_compiled_stage_at_zero_says_it_is_compiling():
     assert note.render(task[plain]).plain == ""
     bar.update(kernels, completed=1)
     assert note.render(task[kernels]).plain == ""
+
+
+def test_pareto_writes_the_front_as_csv_and_figure(tmp_path, capsys):
+    stem = tmp_path / "front"
+    assert main(["optimize", "--objective", "pareto", "--points", "5", "--axis", "l1=1",
+                 "--quiet", "--out", str(stem), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["files"] == [f"{stem}.csv", f"{stem}.png", f"{stem}.pdf"]
+    lines = (tmp_path / "front.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    a = [float(r.split(",")[header.index("alpha_sing")]) for r in lines[1:]]
+    assert len(a) == out["grid"]["optimal_count"] and min(a) > 0     # no degenerate design
+    assert (tmp_path / "front.png").read_bytes().startswith(b"\x89PNG")
+
+
+def test_out_is_only_for_the_pareto_front(tmp_path, capsys):
+    assert main(["optimize", "--points", "3", "--quiet", "--out", str(tmp_path / "x")]) == 2
+    assert "--out is for --objective pareto" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []

@@ -65,6 +65,9 @@ def optimize_cmd(
     chunk_size: Annotated[int, typer.Option(help="designs per chunk")] = 1 << 20,
     csv: Annotated[Path | None, typer.Option(help="write the optimal set (or Pareto front) "
                                              "as CSV")] = None,
+    front_out: Annotated[Path | None, typer.Option(
+        "--out", help="with --objective pareto: write the front as STEM.csv and a figure "
+        "STEM.png, STEM.pdf (default stem: pareto-front)", show_default=False)] = None,
     deg: Annotated[bool, typer.Option("--deg", help="angles given and shown in degrees")
                    ] = False,
     json: Annotated[bool, typer.Option("--json", help="print JSON (radians)")] = False,
@@ -106,6 +109,9 @@ def optimize_cmd(
     springs = build_springs(k, k, free_length_ratio, None).applied_to(Springs())
     if csv is not None and csv.exists() and csv.is_dir():
         raise ValueError(f"--csv is a directory: {csv}")
+    if front_out is not None and objective != "pareto":
+        raise ValueError("--out is for --objective pareto (the front's CSV and figure)")
+    stem = (front_out or Path("pareto-front")) if objective == "pareto" else None
     out: dict[str, Any] = {"space": space.to_dict(), "objective": objective}
     grid = None
     if scheduler is not None and workers is not None:
@@ -143,10 +149,21 @@ def optimize_cmd(
         out["agree"] = abs(grid.best_value - de.value) <= 1e-6 * max(1.0, abs(de.value))
     if csv is not None and grid is not None and grid.success:
         atomic_write(csv, _rows_csv(grid.optimal))
+    written: list[str] = []
+    if stem is not None and grid is not None and grid.success:
+        from tenstack.plotting import mpl
+
+        atomic_write(f"{stem}.csv", _rows_csv(grid.optimal))
+        paths = mpl.save(mpl.pareto_figure(grid.optimal), stem)
+        written = [f"{stem}.csv", *map(str, paths)]
+    if written:
+        out["files"] = written
     if json:
         emit_json(out)
     else:
         _print(out, grid, de, deg, csv, wtol)
+        if written:
+            console.print("wrote " + ", ".join(written))
     failed = (grid is not None and not grid.success) or (de is not None and not de.success)
     if failed:
         raise typer.Exit(1)

@@ -267,6 +267,27 @@ def frame_arrows(ax: Axes, origin: Sequence[float], length: float,
                     color=style.SPINE_COLOR)
 
 
+def pareto_figure(front: Mapping[str, FloatArray]) -> Figure:
+    """The Pareto front of (alpha_sing up, E_t down): each non-dominated design,
+    coloured by its l1 when l1 varies along the front."""
+    a = np.asarray(front["alpha_sing"], dtype=float)
+    e = np.asarray(front["total_energy"], dtype=float)
+    fig, ax = new_figure(style.COLUMN_WIDTH * 1.4, style.COLUMN_WIDTH)
+    with style.use():
+        ax.step(a, e, where="post", color=style.SINGULAR_COLOR, lw=style.THIN, zorder=1)
+        l1 = front.get("l1")
+        if l1 is not None and np.ptp(l1) > 0:
+            sc = ax.scatter(a, e, c=l1, cmap=style.COLORMAP, s=14, zorder=2)
+            fig.colorbar(sc, ax=ax, label="$l_1$")
+        else:
+            ax.scatter(a, e, color=style.SEGMENT_COLORS[0], s=14, zorder=2)
+        ax.set_xlabel(r"$\alpha_{sing}$ [rad]")
+        ax.set_ylabel(f"$E_t$ [{style.ENERGY_UNIT_TEX} rad]")
+        ax.set_title(f"Pareto front: {a.size} designs", fontsize=style.FONT_SIZE)
+        fig.tight_layout()
+    return fig
+
+
 def axes_off(ax: Axes) -> None:
     """No grid, ticks or spines: a drawing, not a plot."""
     ax.grid(False)
