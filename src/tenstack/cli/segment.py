@@ -151,6 +151,9 @@ def energy_cmd(json: JsonFlag = False, deg: DegFlag = False, *, design_: Design,
 
     rows = [[k, cell(k, v)] for k, v in out.items()]
     table("Energy and stability (eq. 11)", ["quantity", "value"], rows)
+    typer.echo("units: E_* in k l^2 (k the spring stiffness, l the design's length unit), "
+               "total_energy = integral of E d alpha in k l^2 rad, free_length in l, "
+               f"angles in {'deg' if deg else 'rad'}")
 
 
 @app.command("kinematics")
