@@ -9,7 +9,10 @@ baselines say what tenstack itself costs. Also lists, per command, the
 heavy packages it imports (numba, scipy, sympy, matplotlib: none of them
 should be there unless the command computes with them).
 
-    python benchmarks/bench_startup.py [N]
+    python benchmarks/bench_startup.py [N] [--against OTHER_SRC]
+
+``--against`` times the same commands with another checkout's ``src`` (say
+the commit before a start-up change) in the same run, and prints the ratio.
 """
 
 from __future__ import annotations
@@ -39,17 +42,17 @@ PROBE = ("import runpy, sys\nsys.argv = ['tenstack', *sys.argv[1:]]\n"
          "print(' '.join(m for m in {heavy!r} if m in sys.modules), file=sys.stderr)\n")
 
 
-def _env() -> dict[str, str]:
+def _env(src: Path | None = None) -> dict[str, str]:
     env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join([str(ROOT / "src"), env.get("PYTHONPATH", "")])
+    env["PYTHONPATH"] = os.pathsep.join([str(src or ROOT / "src"), env.get("PYTHONPATH", "")])
     return env
 
 
-def best_of(argv: list[str], n: int) -> tuple[float, float]:
+def best_of(argv: list[str], n: int, src: Path | None = None) -> tuple[float, float]:
     """The least wall time and the least CPU time (user + system) of ``n`` runs of
     ``argv``; the first run is a warm-up. CPU time is what a busy machine
     inflates least."""
-    env = _env()
+    env = _env(src)
     subprocess.run(argv, env=env, capture_output=True, check=False)
     wall = cpu = float("inf")
     for _ in range(n):
@@ -71,18 +74,28 @@ def heavy_imports(args: list[str]) -> str:
 
 
 def main() -> None:
-    n = int(sys.argv[1]) if len(sys.argv) > 1 else 7
+    args = sys.argv[1:]
+    other = None
+    if "--against" in args:
+        k = args.index("--against")
+        other = Path(args[k + 1]).resolve()
+        del args[k:k + 2]
+    n = int(args[0]) if args else 7
     bare, bare_cpu = best_of([sys.executable, "-c", "pass"], n)
     numpy, numpy_cpu = best_of([sys.executable, "-c", "import numpy"], n)
     print(f"baselines (best of {n}, wall / CPU): python -c pass {bare:.3f} / {bare_cpu:.3f} s, "
           f"import numpy {numpy:.3f} / {numpy_cpu:.3f} s")
     print(f"{'command':<19} {'wall [s]':>8} {'CPU [s]':>8} {'target':>7} {'x numpy':>8}  "
-          "verdict  heavy imports")
-    for name, (args, target) in COMMANDS.items():
-        t, cpu = best_of([sys.executable, "-m", "tenstack", *args], n)
+          + ("  other CPU  speed-up  " if other else "") + "verdict  heavy imports")
+    for name, (argv, target) in COMMANDS.items():
+        t, cpu = best_of([sys.executable, "-m", "tenstack", *argv], n)
         verdict = "ok" if t <= target else ("ok (CPU)" if cpu <= target else "over")
-        print(f"{name:<19} {t:8.3f} {cpu:8.3f} {target:7.2f} {t / numpy:8.2f}  {verdict:<8} "
-              f"{heavy_imports(args) or '-'}")
+        versus = ""
+        if other is not None:
+            _t, cpu_other = best_of([sys.executable, "-m", "tenstack", *argv], n, other)
+            versus = f"  {cpu_other:9.3f}  {cpu_other / cpu:7.2f}x  "
+        print(f"{name:<19} {t:8.3f} {cpu:8.3f} {target:7.2f} {t / numpy:8.2f}  {versus}"
+              f"{verdict:<8} {heavy_imports(argv) or '-'}")
 
 
 if __name__ == "__main__":
