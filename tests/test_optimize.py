@@ -146,7 +146,7 @@ def test_pareto_front_is_non_dominated_and_complete() -> None:
 def test_pareto_front_leaves_out_designs_singular_at_home() -> None:
     space = DesignSpace((Axis("h1", 0, 1, 3), Axis("h2", 0, 2, 5), Axis.fixed("l1", 1.0),
                          Axis("lambda", 0.2, 1, 3)), ("h3=h1", "l2=lambda*l1"))
-    rows, a = _all(space)
+    _rows, a = _all(space)
     assert np.any(a == 0)                      # h1 = h2 = h3 = 0 is singular at home
     r = grid_search(space, "pareto")
     assert r.success and np.all(r.optimal["alpha_sing"] > 0)
