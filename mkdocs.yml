@@ -1,11 +1,13 @@
 site_name: tenstack
 site_description: Design and analysis of stacked planar tensegrity mechanisms
-repo_url: https://github.com/tenstack/tenstack
 docs_dir: docs
 site_dir: site
 strict: true
+hooks:
+  - docs/hooks.py
 exclude_docs: |
   make_visuals.py
+  hooks.py
   notebooks/*.py
 theme:
   name: material
