@@ -279,7 +279,12 @@ def trajectory_cmd(
     json: JsonFlag = False,
     *, design_: Design, springs_: SpringFlags,
 ) -> None:
-    """Quasi-static path of equilibria; reports snap-throughs and singular crossings."""
+    """Quasi-static path of equilibria; reports snap-throughs and singular crossings.
+
+    In the event tables, step is the row of the CSV (one per command) and s in
+    (0, 1] is where on the straight stretch from command step-1 to command step
+    the event was located (s = 1: at the command itself).
+    """
     md = _mode(mode)
     check_numbers("--from", frm)
     check_numbers("--to", to)
