@@ -232,8 +232,7 @@ def segment_animation(segment: Segment, springs: Springs | None = None, *,
         verdict = ("stable to ±" + r"$\alpha_\mathrm{sing}$" if report.stable_up_to_singularity
                    else f"home {report.home}" if report.home != "stable"
                    else "not stable to the limits")
-        ax_e.set_title(rf"$E(\alpha)$ [{style.ENERGY_UNIT_TEX}],  "
-                       rf"$\alpha_\mathrm{{sing}}$ = {a_s:.4f} rad,  " + verdict, loc="left")
+        ax_e.set_title(rf"$\alpha_\mathrm{{sing}}$ = {a_s:.4f} rad,  " + verdict, loc="left")
         (marker,) = ax_e.plot([], [], "o", color=style.ACCENT, ms=style.MARKER_SIZE * 2,
                               zorder=5)
         cursor = ax_e.axvline(0.0, color=style.ACCENT, lw=style.THIN, alpha=0.5)
@@ -341,12 +340,13 @@ def stack_animation(stack: Stack, traj: Trajectory, *, show: str | None = None,
         cursor.set_xdata([i, i])
         marks.set_data([i, i], values[i] if ok[i] else [np.nan, np.nan])
         caption.set_text("\n".join(
-            f"α{n} {a:+.3f} rad" + (_BEYOND if abs(a) > lim else "")
+            f"α{n} {a:+.3f}" + (_BEYOND if abs(a) > lim else "")
             for n, a, lim in zip(names, alphas[i], limits, strict=True)))
         if not ok[i]:
             status.set_text("no equilibrium for this command")
         else:
-            status.set_text("stable equilibrium" if traj.stable[i] else "unstable equilibrium")
+            status.set_text(("stable" if traj.stable[i] else "unstable")
+                            + " equilibrium, α in rad")
 
     return Animation(fig, frames, fps, draw)
 
