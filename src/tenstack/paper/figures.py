@@ -22,7 +22,7 @@ from tenstack.analysis.singularity import singularities
 from tenstack.kinematics.chain import world_points
 from tenstack.model.segment import Segment
 from tenstack.model.springs import Springs
-from tenstack.model.stack import Stack
+from tenstack.model.stack import Stack, segment_names
 from tenstack.paper.contact_results import ContactStudy
 from tenstack.paper.equations import SINGULAR_EXAMPLE, STABLE_EXAMPLE, UNSTABLE_EXAMPLE
 from tenstack.paper.results import LambdaStudy, StudyDesign
@@ -82,9 +82,16 @@ def figure_stack(segment: Segment, alpha: float = 0.3, n: int = 3) -> Figure:
                              (axes[1], alpha, rf"$\alpha_i = {alpha:g}$ rad")):
             alphas = np.full(n, a)
             pts = world_points(stack, alphas)
-            mpl.draw_stack(ax, stack, alphas, labels=False)
+            mpl.draw_stack(ax, stack, alphas, labels=False, names=False)
             for i in reversed(range(n)):   # top first, so each moving plate ends on top
                 mpl.draw_segment(ax, pts[i], style.segment_color(i))
+                # the segment's name beside its spine, on loop 2's side, clear of the links
+                a0, d0 = pts[i]["a0"], pts[i]["d0"]
+                u = (d0 - a0) / max(float(np.hypot(*(d0 - a0))), 1e-12)
+                at = 0.5 * (a0 + d0) + 0.3 * stack.segments[i].l1 * np.array([u[1], -u[0]])
+                ax.text(float(at[0]), float(at[1]), segment_names(n)[i], ha="center",
+                        va="center", fontsize=style.FONT_SIZE, fontweight="bold",
+                        color=style.segment_color(i))
                 for (u, v), side in ((("a1", "d1"), -1.0), (("a2", "d2"), 1.0)):
                     # the spring on the inner side of its cable
                     mpl.draw_spring(ax, pts[i][u], pts[i][v], width,
