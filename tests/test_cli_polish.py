@@ -11,6 +11,7 @@ its compiled potential, statics.model).
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 
@@ -202,3 +203,33 @@ def test_out_is_only_for_the_pareto_front(tmp_path, capsys):
     assert main(["optimize", "--points", "3", "--quiet", "--out", str(tmp_path / "x")]) == 2
     assert "--out is for --objective pareto" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+
+
+def _leaves() -> list[list[str]]:
+    import importlib
+
+    import typer
+
+    from tenstack.cli import app
+    for module in {m for m, _ in COMMANDS.values()}:
+        importlib.import_module(f"tenstack.cli.{module}")
+    out: list[list[str]] = []
+
+    def walk(cmd, path):
+        subs = getattr(cmd, "commands", None)
+        if subs is None:
+            out.append(path)
+        else:
+            for name, sub in subs.items():
+                walk(sub, [*path, name])
+
+    walk(typer.main.get_command(app), [])
+    return out
+
+
+@pytest.mark.parametrize("path", _leaves(), ids=" ".join)
+def test_every_option_of_several_values_shows_their_names(path, capsys):
+    assert main([*path, "--help"]) == 0
+    out = capsys.readouterr().out
+    assert "<float, float" not in out and "<int, int" not in out and "<float," not in out
+    assert not re.search(r"<\w+>\.\.\.", out)
