@@ -87,8 +87,8 @@ def figure_stack(segment: Segment, alpha: float = 0.3, n: int = 3) -> Figure:
                 mpl.draw_segment(ax, pts[i], style.segment_color(i))
                 # the segment's name beside its spine, on loop 2's side, clear of the links
                 a0, d0 = pts[i]["a0"], pts[i]["d0"]
-                u = (d0 - a0) / max(float(np.hypot(*(d0 - a0))), 1e-12)
-                at = 0.5 * (a0 + d0) + 0.3 * stack.segments[i].l1 * np.array([u[1], -u[0]])
+                up = (d0 - a0) / max(float(np.hypot(*(d0 - a0))), 1e-12)
+                at = 0.5 * (a0 + d0) + 0.3 * stack.segments[i].l1 * np.array([up[1], -up[0]])
                 ax.text(float(at[0]), float(at[1]), segment_names(n)[i], ha="center",
                         va="center", fontsize=style.FONT_SIZE, fontweight="bold",
                         color=style.segment_color(i))
