@@ -15,8 +15,16 @@ from typing import Annotated, Any, TypeVar
 import typer
 from rich.console import Console
 from rich.markup import escape
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.progress import (
+    BarColumn,
+    Progress,
+    ProgressColumn,
+    Task,
+    TextColumn,
+    TimeElapsedColumn,
+)
 from rich.table import Table
+from rich.text import Text
 
 from tenstack.io.designfile import Design, load_design, stack_from_table
 from tenstack.io.jsonio import to_json
@@ -41,8 +49,11 @@ LinkOpt = Annotated[list[str] | None, typer.Option(
     "links). Default: h3=h1, l2=lambda*l1")]
 
 
-def _opt(help_: str) -> Any:
-    return typer.Option(help=help_, show_default=False)
+def _opt(help_: str, name: str | None = None) -> Any:
+    """An option without a shown default; ``name`` ending in "_" (a Python
+    keyword such as ``lambda_``) is spelled without it (``--lambda``)."""
+    flag = () if name is None or not name.endswith("_") else (f"--{name.rstrip('_')}",)
+    return typer.Option(*flag, help=help_, show_default=False)
 
 
 #: The design options every command takes: name -> (annotation, help).
@@ -50,6 +61,8 @@ DESIGN_OPTIONS: dict[str, tuple[Any, str]] = {
     **{name: (float | None, text) for name, text in zip(PARAMETERS, (
         "spine link a0b0", "spine link b0c0", "spine link c0d0", "base plate half-width",
         "moving plate half-width"), strict=True)},
+    "lambda_": (float | None, "taper ratio lambda = l2 / l1 > 0 (section 5; instead of "
+                "--l2)"),
     "clearance": (float | None, "distance c >= 0 bodies that are not joined keep (plate and "
                   "link thickness; default: the design file's [contact], else 0: bodies are "
                   "lines)"),
@@ -133,7 +146,7 @@ def _with_options(options: dict[str, tuple[Any, str]], build: Callable[..., Any]
         own = [p.replace(annotation=hints.get(p.name, p.annotation))
                for p in sig.parameters.values() if p.name != target]
         extra = [inspect.Parameter(n, inspect.Parameter.KEYWORD_ONLY, default=None,
-                                   annotation=Annotated[ann, _opt(h)])
+                                   annotation=Annotated[ann, _opt(h, n)])
                  for n, (ann, h) in options.items()]
         params = own + extra
 
@@ -150,11 +163,23 @@ def _with_options(options: dict[str, tuple[Any, str]], build: Callable[..., Any]
 
 
 def build_design(h1: float | None, h2: float | None, h3: float | None, l1: float | None,
-                 l2: float | None, clearance: float | None, design: Path | None) -> Design:
-    """The design from ``--design FILE`` and/or the flags (flags win)."""
+                 l2: float | None, lambda_: float | None, clearance: float | None,
+                 design: Path | None) -> Design:
+    """The design from ``--design FILE`` and/or the flags (flags win); ``--lambda``
+    gives l2 = lambda * l1, as ``lambda`` does in a design file."""
     base = load_design(design) if design is not None else None
-    values = {}
+    if lambda_ is not None:
+        if l2 is not None:
+            raise typer.BadParameter("give --l2 or --lambda, not both")
+        if not (math.isfinite(lambda_) and lambda_ > 0):
+            raise typer.BadParameter(f"--lambda must be finite and > 0, got {lambda_!r}")
+    values: dict[str, float] = {}
     for name, v in zip(PARAMETERS, (h1, h2, h3, l1, l2), strict=True):
+        if v is None and name == "l2" and lambda_ is not None:
+            v = lambda_ * values["l1"]
+            if not math.isfinite(v):
+                raise typer.BadParameter(f"l2 = lambda * l1 = {lambda_!r} * {values['l1']!r} "
+                                         "is not a finite number")
         if v is None:
             if base is None:
                 raise typer.BadParameter(f"missing --{name} (or give --design FILE)")
@@ -226,12 +251,44 @@ def lazy_module(name: str) -> Any:
     return _Lazy()
 
 
+def require(*modules: str) -> None:
+    """Import the optional ``modules`` a command needs before it writes anything.
+
+    A missing one (or one of its own dependencies) surfaces as a
+    ``ModuleNotFoundError`` named after the optional module, which
+    :func:`tenstack.cli.main` turns into one line naming the extra to install.
+    """
+    for name in modules:
+        try:
+            importlib.import_module(name)
+        except ModuleNotFoundError as exc:
+            raise ModuleNotFoundError(f"no module {name!r}", name=name) from exc
+
+
+#: Seconds a compiled stage may sit at 0 % before its bar says it is compiling.
+COMPILE_NOTE_AFTER = 0.5
+
+
+class CompileNote(ProgressColumn):
+    """"compiling kernels (first run only)" beside a task added with
+    ``kernels=True`` while it sits at 0 % (numba compiles on the first call
+    and caches the machine code, so later runs skip this)."""
+
+    def render(self, task: Task) -> Text:
+        waiting = (task.fields.get("kernels") and not task.completed
+                   and (task.elapsed or 0.0) > COMPILE_NOTE_AFTER)
+        return Text("compiling kernels (first run only)" if waiting else "", style="dim")
+
+
 def progress_bar(quiet: bool) -> Progress:
-    """A rich progress bar on stderr (hidden with --quiet or when not a terminal)."""
+    """A rich progress bar on stderr (hidden with --quiet or when not a terminal).
+
+    Add a task with ``kernels=True`` when its first step calls compiled
+    kernels: see :class:`CompileNote`."""
     err = Console(stderr=True)
     return Progress(TextColumn("{task.description:<14}"), BarColumn(), TextColumn(
-        "{task.percentage:>3.0f}%"), TimeElapsedColumn(), console=err, transient=True,
-        disable=quiet or not err.is_terminal)
+        "{task.percentage:>3.0f}%"), TimeElapsedColumn(), CompileNote(), console=err,
+        transient=True, disable=quiet or not err.is_terminal)
 
 
 def emit_json(obj: Any) -> None:

@@ -15,6 +15,7 @@ from tenstack.cli.common import (
     SpringFlags,
     emit_json,
     progress_bar,
+    require,
     table,
     with_springs,
 )
@@ -64,13 +65,15 @@ def sweep_cmd(
         check_workers(workers)
     if not timeout > 0:
         raise ValueError(f"--timeout must be > 0, got {timeout!r}")
+    require("pyarrow", *(() if scheduler is None and workers is None else
+                         ("dask", "distributed")))
     springs = springs_.applied_to(Springs())
     space = build_space(points, axis or [], link)
     quantities = ("alpha_sing", "total_energy") if energy else ("alpha_sing",)
     spec = SweepSpec(space, chunk_size, quantities, springs)
 
     with progress_bar(quiet) as bar:
-        task = bar.add_task("sweep", total=space.size)
+        task = bar.add_task("sweep", total=space.size, kernels=True)
 
         def progress(done: int, total: int) -> None:
             bar.update(task, completed=done, total=total)

@@ -1,5 +1,5 @@
 """The written forms of the reproduction: ``results.json``, ``lambda_study.csv``,
-``report.md`` and a self-contained ``report.html``.
+``report.md`` (``report.html`` is :mod:`.report_html`).
 
 Each writer takes the typed :class:`~tenstack.paper.results.PaperResults` and
 returns text; :func:`tenstack.paper.reproduce.write_outputs` writes the files.
@@ -7,10 +7,7 @@ returns text; :func:`tenstack.paper.reproduce.write_outputs` writes the files.
 
 from __future__ import annotations
 
-import base64
-import html
 import math
-import re
 from collections.abc import Mapping, Sequence
 
 from tenstack.io.jsonio import json_ready, to_json
@@ -20,16 +17,22 @@ HALF_PI = math.pi / 2
 
 FIGURE_CAPTIONS = {
     "fig1_stack": "Fig. 1 - three segments A, B, C stacked (regular stack, each segment the one "
-                  "below scaled by lambda), home pose (left) and alpha_i = 0.3 (right). Segment "
-                  "A: h1 = h3 = 0.4, h2 = 1, l1 = 1, l2 = 0.8 (the paper gives no dimensions).",
+                  "below scaled by lambda), home pose (left) and alpha_i = 0.3 rad (right): "
+                  "cables thin and straight (loop 1 red, loop 2 blue), each spring drawn "
+                  "beside its cable (they act along the same line), the base frame with its "
+                  "origin at A0 and a scale bar. Segment A: h1 = h3 = 0.4, h2 = 1, l1 = 1, "
+                  "l2 = 0.8 (the paper gives no dimensions).",
     "fig2_singular": "Fig. 2 - the four singular configurations of loop 1 for "
                      "h1 = h2 = h3 = l1 = l2 = 1 (eq. 10); loop 1's cable a1d1 in red.",
     "fig3_energy": "Fig. 3 - E(alpha) for the stable example h1 = 0, h2 = 1, h3 = 0, l1 = l2 = 1 "
                    "(left) and the unstable one h1 = h2 = h3 = l1 = 1, l2 = 1/2 (right), k = 1, "
                    "l0 = 0.4 x home length; dashed: +-alpha_sing.",
-    "fig4_lambda": "Fig. 4 - left: l1 (black) and l2 (blue) of the optimal designs against "
-                   "lambda (largest-l1 tie-break; band: the whole optimal interval). Right: "
-                   "E(0), E(alpha_sing) and E_t of those designs.",
+    "fig4_lambda": "Fig. 4 - the optimal designs against lambda under each tie-breaking rule "
+                   "(largest l1, l1 = 1, smallest l1). Left: the whole optimal interval of l1 "
+                   "(band) and of l2 = lambda l1 (hatched) and the l1 each rule picks. Middle: "
+                   "the total energy E_t of each rule's design; right: E(pi/2) - E(0) (log "
+                   "scale). Energies in units of k x length^2 (k = 1); claims (iii)-(v) rest "
+                   "on these curves.",
     "fig5_contact": "Fig. 5 (not in the paper) - section 5 on the usable range "
                     "min(alpha_sing, alpha_contact). Left: the optimal l1 band against lambda "
                     "without clearance (grey, Fig. 4's) and with the clearance c (hatched), "
@@ -243,61 +246,4 @@ def _values(best: Mapping[str, float], spec: str) -> str:
     return ", ".join(f"{k} = {v:{spec}}" for k, v in best.items())
 
 
-_CSS = """body{font-family:DejaVu Sans,Helvetica,Arial,sans-serif;max-width:1100px;margin:2em auto;
-padding:0 1em;color:#222;line-height:1.45}table{border-collapse:collapse;margin:1em 0;
-font-size:0.85em}th,td{border:1px solid #ccc;padding:3px 6px;vertical-align:top}
-th{background:#f3f3f3}img{max-width:100%}code{background:#f5f5f5;padding:0 3px}
-.reproduced{color:#2e7d32;font-weight:bold}.differs{color:#c62828;font-weight:bold}
-.partly{color:#b35900;font-weight:bold}figure{margin:1.5em 0}
-figcaption{font-size:0.9em;color:#555}"""
-
-
-def report_html(markdown: str, images: Mapping[str, bytes]) -> str:
-    """One self-contained page: the Markdown report rendered, PNGs inline as base64."""
-    out = ["<!DOCTYPE html><html><head><meta charset='utf-8'>",
-           "<title>tenstack reproduction</title>", f"<style>{_CSS}</style></head><body>"]
-    in_table = False
-    for line in markdown.splitlines():
-        if line.startswith("|"):
-            cells = [c.strip() for c in line.strip("|").split("|")]
-            if set("".join(cells)) <= {"-"}:
-                continue
-            tag = "th" if not in_table else "td"
-            if not in_table:
-                out.append("<table>")
-                in_table = True
-            out.append("<tr>" + "".join(f"<{tag}>{_inline(c)}</{tag}>" for c in cells) + "</tr>")
-            continue
-        if in_table:
-            out.append("</table>")
-            in_table = False
-        if line.startswith("!["):
-            name = line[line.index("(") + 1: line.rindex(")")].removesuffix(".png")
-            data = base64.b64encode(images[name]).decode("ascii")
-            out.append(f"<figure><img alt='{html.escape(name)}' "
-                       f"src='data:image/png;base64,{data}'>")
-        elif line.startswith("*") and line.endswith("*") and not line.startswith("**"):
-            out.append(f"<figcaption>{html.escape(line.strip('*'))}</figcaption></figure>")
-        elif line.startswith("# "):
-            out.append(f"<h1>{_inline(line[2:])}</h1>")
-        elif line.startswith("## "):
-            out.append(f"<h2>{_inline(line[3:])}</h2>")
-        elif line.startswith("- "):
-            out.append(f"<ul><li>{_inline(line[2:])}</li></ul>")
-        elif line.strip():
-            out.append(f"<p>{_inline(line)}</p>")
-    if in_table:
-        out.append("</table>")
-    out.append("</body></html>")
-    return "\n".join(out) + "\n"
-
-
-def _inline(text: str) -> str:
-    t = html.escape(text)
-    t = re.sub(r"\*\*(reproduced|differs|partly)\*\*", r"<span class='\1'>\1</span>", t)
-    t = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", t)
-    t = re.sub(r"`(.+?)`", r"<code>\1</code>", t)
-    return t
-
-
-__all__ = ["FIGURE_CAPTIONS", "report_html", "report_markdown", "results_json", "study_csv"]
+__all__ = ["FIGURE_CAPTIONS", "report_markdown", "results_json", "study_csv"]
