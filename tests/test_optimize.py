@@ -134,13 +134,26 @@ def test_pareto_front_is_non_dominated_and_complete() -> None:
     et = total_energy_for(tuple(rows[p] for p in ("h1", "h2", "h3", "l1", "l2")), a)
     fa, fe = r.optimal["alpha_sing"], r.optimal["total_energy"]
     for x, y in zip(fa, fe, strict=True):
-        dominated = (a >= x) & (et <= y) & ((a > x) | (et < y))
+        dominated = (a >= x - 1e-9) & (et <= y) & ((a > x + 1e-9) | (et < y))
         assert not dominated.any()
     # every usable grid point is dominated by, or equal to, a front point (designs
-    # singular at home, alpha_sing = 0, are left out of the front)
+    # singular at home, alpha_sing = 0, are left out of the front); angles within the
+    # kernels' 1e-9 are ties
     for x, y in zip(a, et, strict=True):
-        assert x <= 0 or np.any((fa >= x) & (fe <= y))
+        assert x <= 0 or np.any((fa >= x - 1e-9) & (fe <= y))
     assert np.all(np.diff(fa) > 0) and np.all(fa > 0)
+
+
+def test_pareto_front_takes_rounding_level_angles_as_ties() -> None:
+    from tenstack.design.optimize import _non_dominated
+
+    # pi/2 + 6e-15 with a larger E_t beside pi/2: one point of the front, not a jump
+    a = np.array([np.pi / 2 + 6e-15, np.pi / 2, 1.0])
+    e = np.array([7.1, 1.3, 0.5])
+    assert _non_dominated(a, e, np.arange(3)).tolist() == [False, True, True]
+    # angles apart by more than the resolution stay two points
+    a[0] = np.pi / 2 + 1e-8
+    assert _non_dominated(a, e, np.arange(3)).tolist() == [True, True, True]
 
 
 def test_pareto_front_leaves_out_designs_singular_at_home() -> None:

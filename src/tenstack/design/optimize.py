@@ -56,6 +56,10 @@ Objective = Literal["alpha_sing", "energy", "pareto", "usable_range"]
 OBJECTIVES: tuple[str, ...] = ("alpha_sing", "energy", "pareto", "usable_range")
 #: The objectives whose score is an angle (radians) to maximise.
 ANGLE_OBJECTIVES = ("alpha_sing", "usable_range")
+#: The batch kernels' stated error on alpha_sing (rad): a Pareto front compares angles
+#: at this resolution, so a rounding-level excess (pi/2 + 6e-15 beside pi/2) is a tie
+#: decided by E_t, not a point of its own with a jump in E_t.
+ALPHA_RESOLUTION = 1e-9
 
 #: progress(done, total): designs evaluated so far and in all.
 ProgressCallback = Callable[[int, int], None]
@@ -311,8 +315,11 @@ def _pareto(space: DesignSpace, springs: Springs, chunk_size: int, keep: int,
 
 
 def _non_dominated(a: FloatArray, e: FloatArray, idx: NDArray[np.int64]) -> NDArray[np.bool_]:
-    """Mask of points no other point beats (a >=, e <=, one strictly); ties: first index."""
-    order = np.lexsort((idx, e, -a))           # alpha desc, then E asc, then grid order
+    """Mask of points no other point beats (a >=, e <=, one strictly); ties: first index.
+    Angles are compared at :data:`ALPHA_RESOLUTION` (rounded to it: the same for every
+    chunking and order of the points)."""
+    key = np.round(a / ALPHA_RESOLUTION)
+    order = np.lexsort((idx, e, -key))         # alpha desc, then E asc, then grid order
     e_sorted = e[order]
     running = np.minimum.accumulate(np.concatenate([[np.inf], e_sorted[:-1]]))
     keep_sorted = e_sorted < running           # strictly better E than every larger alpha
