@@ -14,7 +14,6 @@ from typing import overload
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.stats import qmc
 
 from tenstack.kinematics.chain import cable_lengths
 from tenstack.model.stack import Stack
@@ -206,6 +205,8 @@ def equilibria(stack: Stack, tensions: ArrayLike | None = None,
         return new
 
     tracked = equilibrium(stack, tensions, lengths, tip_force, tip_moment)
+    from scipy.stats import qmc  # here: scipy.stats costs 0.3 s at start-up
+
     sobol = qmc.Sobol(m.n, scramble=True, seed=seed)
     lim = bound * (1 - 1e-9)
     used = last_new = descents = 0

@@ -13,9 +13,9 @@ slack like a cable). Every solver returns a :class:`State` or a
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy import optimize
 
 from tenstack.kinematics.clearance import feature_valid, smallest_gap, touching
 from tenstack.model.stack import segment_names
@@ -30,6 +30,9 @@ from tenstack.statics.contacts import (
 )
 from tenstack.statics.failures import Failure, Reason
 from tenstack.statics.model import ALPHA_LIMIT, Eval, FloatArray, StackModel, evaluate, in_range
+
+if TYPE_CHECKING:
+    from scipy.optimize import OptimizeResult
 
 #: Newton iterations of one solve (the continuation's corrector uses fewer).
 NEWTON_MAXIT = 30
@@ -244,6 +247,8 @@ def minimise_length(m: StackModel, a0: FloatArray, cmd: FloatArray, load: FloatA
     cons = [{"type": "ineq",
              "fun": lambda x, j=j: cmd[j] - evaluate(m, x, zero, load).lengths[j],
              "jac": lambda x, j=j: -evaluate(m, x, zero, load).drho[j]} for j in (0, 1)]
+    from scipy import optimize  # here: scipy.optimize costs 0.2 s at start-up
+
     with np.errstate(all="ignore"):
         hi = np.full(m.n, ALPHA_LIMIT) if bound is None else np.asarray(bound, dtype=float)
         res = optimize.minimize(fun_l, np.clip(a0, -hi, hi), jac=True,
@@ -266,7 +271,7 @@ def minimise_length(m: StackModel, a0: FloatArray, cmd: FloatArray, load: FloatA
     return st
 
 
-def _unreachable(res: optimize.OptimizeResult) -> Failure:
+def _unreachable(res: OptimizeResult) -> Failure:
     if getattr(res, "status", 0) == 8 or "ncompatible" in str(getattr(res, "message", "")):
         return Failure(Reason.UNREACHABLE, "the commanded lengths cannot be reached: no pose "
                        "has both cables at most that long (they would have to stretch)")
