@@ -194,8 +194,7 @@ class Tracker:
             return False
         w.tried = w.s
         w.fallbacks += 1
-        near = self.mode.relax(self.m, w.st.a, u, hint=w.tan, lam0=w.st.lam,
-                               cons=w.st.contacts)
+        near = self.mode.fall(self.m, w.st, w.st.a, u, hint=w.tan)
         if isinstance(near, State) and float(np.abs(near.a - w.st.a).max()) <= self.max_corr \
                 + float(np.abs(pred - w.st.a).max()) and is_stable(self.m, near):
             self._advance(w, near, path, step)
@@ -223,8 +222,7 @@ class Tracker:
         kick = FOLD_KICK * w.tan / tn if tn > 0 and math.isfinite(tn) else 0.0 * w.tan
         if not feasible_here(self.m, w.st.a + kick):
             kick = 0.0 * kick  # a kick into a body: fall from the pose itself
-        jumped = self.mode.relax(self.m, w.st.a + kick, u, hint=w.tan, lam0=w.st.lam,
-                                 cons=w.st.contacts)
+        jumped = self.mode.fall(self.m, w.st, w.st.a + kick, u, hint=w.tan)
         if isinstance(jumped, Failure):
             cause = self.mode.stall(w.st, jumped)
             return FollowResult(w.st, s_star, cause.caused(

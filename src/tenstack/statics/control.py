@@ -6,8 +6,8 @@ interface for all modes -- the model is robotics-toolbox-python's IK solvers:
 one base class, one subclass per method, no dispatch on names.
 :class:`TensionControl` and :class:`LengthControl` are the paper's two
 (package docstring). Another law is another subclass: one cable by tension
-and one by length, eyelet friction (per-piece tensions), contacts (further
-unilateral constraints in the active set, like slack cables). The public
+and one by length; eyelet friction (per-piece tensions and stick/slip states,
+:mod:`tenstack.statics.friction`) wraps these two. The public
 functions take ``mode="tension" | "length"`` and convert once, with
 :func:`control_mode`; results carry the mode's :attr:`~ControlMode.name`.
 """
@@ -23,6 +23,7 @@ from numpy.typing import ArrayLike
 from tenstack.statics.command import Command, cable_pair, load_rate
 from tenstack.statics.contacts import Constraint
 from tenstack.statics.descent import descend
+from tenstack.statics.eyelets import EyeletReport
 from tenstack.statics.failures import Failure, Reason
 from tenstack.statics.model import Eval, FloatArray, StackModel, load_vector
 from tenstack.statics.solvers import (
@@ -113,6 +114,23 @@ class ControlMode(abc.ABC):
             if not cands:
                 return st
             st = min(cands, key=lambda s: (s.ev.pi, tuple(s.a)))
+        return st
+
+    def fall(self, m: StackModel, st: State, a0: FloatArray, u: Command,
+             hint: FloatArray | None) -> Solved:
+        """Where the mechanism falls to from a0, having left the equilibrium ``st``
+        (a snap-through): :meth:`relax` from there. A mode whose state carries more
+        than its multipliers (eyelet friction) falls its own way."""
+        return self.relax(m, a0, u, hint=hint, lam0=st.lam, cons=st.contacts)
+
+    def report(self, m: StackModel, st: State) -> EyeletReport | None:
+        """What a result reports of the mode's own state (eyelet friction), else None."""
+        return None
+
+    def resume(self, m: StackModel, st: State, report: EyeletReport | None,
+               u: Command) -> State:
+        """The state to continue from a reported equilibrium (``st``, rebuilt from its
+        pose and multipliers, and the mode's ``report`` of it) under command ``u``."""
         return st
 
     def start_command(self, rest: State) -> Command:
@@ -342,8 +360,11 @@ TENSION = TensionControl()
 _MODES: dict[str, ControlMode] = {"tension": TENSION, "length": LengthControl()}
 
 
-def control_mode(mode: str) -> ControlMode:
-    """The control mode named ``mode`` ("tension" or "length"): the boundary's one conversion."""
+def control_mode(mode: str | ControlMode) -> ControlMode:
+    """The control mode named ``mode`` ("tension" or "length"): the boundary's one
+    conversion; a :class:`ControlMode` (e.g. one with eyelet friction) is itself."""
+    if isinstance(mode, ControlMode):
+        return mode
     if mode not in _MODES:
         raise ValueError(f"mode must be 'tension' or 'length', got {mode!r}")
     return _MODES[mode]

@@ -51,8 +51,9 @@ def descend(m: StackModel, a0: FloatArray, cmd: FloatArray, load: FloatArray, le
             cons0: tuple[Constraint, ...] = ()) -> Solved:
     """The local minimum reached from a0 (see the module docstring).
 
-    ``cmd``: the tensions (tension control) or the commanded lengths (length
-    control); ``cons0``: contacts active at a0.
+    ``cmd``: the tensions (tension control; (2, n) piece tensions held fixed
+    with eyelet friction) or the commanded lengths (length control); ``cons0``:
+    contacts active at a0.
     """
     a = np.array(a0, dtype=float)
     cons = list(cons0)
@@ -72,7 +73,7 @@ def descend(m: StackModel, a0: FloatArray, cmd: FloatArray, load: FloatArray, le
         ce = evaluate_constraints(m, cons, a)
         # rows of the active constraints phi <= 0: cables L_j - c_j, contacts -g_k
         B = np.vstack([ev.drho[act], -ce.grad])
-        phi = np.concatenate([ev.lengths[act] - cmd[act], -ce.g])
+        phi = np.concatenate([ev.lengths[act] - cmd[act] if act else np.zeros(0), -ce.g])
         nu = (np.linalg.lstsq(B.T, -ev.grad, rcond=None)[0] if len(B) else np.zeros(0))
         slack = [i for i in range(len(nu)) if nu[i] < -1e-9 * (m.stiffness * m.size + 1.0)
                  and phi[i] <= ltol]
@@ -88,7 +89,8 @@ def descend(m: StackModel, a0: FloatArray, cmd: FloatArray, load: FloatArray, le
         lam[act] = np.maximum(nu[:len(act)], 0.0)
         mu = np.maximum(nu[len(act):], 0.0)
         grad_l = ev.grad + B.T @ np.maximum(nu, 0.0)
-        hess = evaluate(m, a, tau + lam, load).hess - np.einsum("k,kij->ij", mu, ce.hess)
+        hess = evaluate(m, a, tau + lam if length else tau, load).hess - \
+            np.einsum("k,kij->ij", mu, ce.hess)
         if len(B):
             q, _r = np.linalg.qr(B.T, mode="complete")
             Z = q[:, np.linalg.matrix_rank(B):]

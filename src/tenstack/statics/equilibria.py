@@ -17,6 +17,7 @@ from numpy.typing import ArrayLike
 from scipy.stats import qmc
 
 from tenstack.kinematics.chain import cable_lengths
+from tenstack.model.cables import Cables
 from tenstack.model.stack import Stack
 from tenstack.statics.command import Command
 from tenstack.statics.contacts import (
@@ -28,6 +29,7 @@ from tenstack.statics.contacts import (
 from tenstack.statics.continuation import Tracker, path_from_rest, rest_pose
 from tenstack.statics.control import ControlMode, command_from, control_mode
 from tenstack.statics.failures import Failure
+from tenstack.statics.friction import friction_mode
 from tenstack.statics.model import (
     ALPHA_LIMIT,
     FloatArray,
@@ -64,7 +66,8 @@ def finish(mode: ControlMode, m: StackModel, st: State, u: Command,
         beyond_singularity=tuple(bool(v) for v in np.abs(st.a) > m.alpha_sing),
         feasible=feas.feasible, contacts=contact_reports(m, st.contacts, st.mu, st.a),
         min_clearance=feas.min_clearance, short_springs=short_springs(m, st.ev.rho),
-        constraints=st.contacts, multipliers=tuple(float(v) for v in st.mu))
+        constraints=st.contacts, multipliers=tuple(float(v) for v in st.mu),
+        friction=mode.report(m, st))
 
 
 def short_springs(m: StackModel, rho: FloatArray) -> tuple[tuple[bool, ...], tuple[bool, ...]]:
@@ -89,7 +92,8 @@ def failed(mode: ControlMode, m: StackModel, u: Command, failure: Failure,
 
 def equilibrium(stack: Stack, tensions: ArrayLike | None = None,
                 lengths: ArrayLike | None = None, tip_force: ArrayLike = (0.0, 0.0),
-                tip_moment: float = 0.0, start: ArrayLike | None = None) -> Equilibrium:
+                tip_moment: float = 0.0, start: ArrayLike | None = None,
+                cables: Cables | None = None) -> Equilibrium:
     """The equilibrium of the stack for one command (tension or length control).
 
     Exactly one of ``tensions`` (tau_left, tau_right >= 0) or ``lengths``
@@ -99,8 +103,14 @@ def equilibrium(stack: Stack, tensions: ArrayLike | None = None,
     are listed in ``.snaps``. With ``start`` (joint angles) the equilibrium is
     the local minimum the mechanism settles into when released there (descent,
     then Newton)    (no continuation).
+
+    ``cables`` (:class:`~tenstack.model.cables.Cables`) with friction: the
+    equilibrium reached by loading from rest (the command ramped up
+    monotonically), with its eyelet states and piece tensions in ``.friction``
+    (:mod:`tenstack.statics.friction`); mu = 0 is the frictionless model.
     """
     mode, u = command_from(tensions, lengths, tip_force, tip_moment)
+    mode = friction_mode(mode, stack, cables)
     m = model(stack)
     if start is not None:
         # released at ``start``, the mechanism settles into a local minimum

@@ -153,9 +153,10 @@ KernelOut = tuple[FloatArray, FloatArray, FloatArray, FloatArray, float, float, 
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _kernel(a: FloatArray, tau: FloatArray, load: FloatArray, coef: FloatArray, k: FloatArray,
-            l0: FloatArray, W: FloatArray, c: FloatArray, slack_law: NDArray[np.bool_],
-            fix: NDArray[np.bool_], r_given: FloatArray) -> KernelOut:  # pragma: no cover
+def _kernel(a: FloatArray, tau: FloatArray, pieces: FloatArray, per_piece: bool,
+            load: FloatArray, coef: FloatArray, k: FloatArray, l0: FloatArray, W: FloatArray,
+            c: FloatArray, slack_law: NDArray[np.bool_], fix: NDArray[np.bool_],
+            r_given: FloatArray) -> KernelOut:  # pragma: no cover
     """The closed forms of the package docstring, one pass over the segments.
 
     Returns (g, rho, rho', rho'', E, Pi, grad, Hess, tip, Jacobian, L); arrays
@@ -163,7 +164,11 @@ def _kernel(a: FloatArray, tau: FloatArray, load: FloatArray, coef: FloatArray, 
     the even part of rho^2 is shared and the odd part changes sign. Where
     ``fix`` is set, (rho, rho', rho'') come from ``r_given`` (3, 2, n) instead.
     A tension-only spring (``slack_law``) has no force, energy or stiffness
-    at or below its free length (rho <= l0 counts as slack).
+    at or below its free length (rho <= l0 counts as slack). The cable
+    tension of piece (j, i) is ``tau[j]`` (frictionless eyelets: one tension
+    per cable), or ``pieces[j, i]`` where ``per_piece`` (eyelet friction,
+    :mod:`tenstack.statics.capstan`); then Pi holds sum T_ji rho_ji, the
+    potential of the piece tensions held fixed.
     """
     n = a.shape[0]
     g = np.empty((2, n))
@@ -174,6 +179,7 @@ def _kernel(a: FloatArray, tau: FloatArray, load: FloatArray, coef: FloatArray, 
     hess = np.zeros((n, n))
     lengths = np.zeros(2)
     energy = 0.0
+    work = 0.0
     for i in range(n):
         K, P, Q, R, S = coef[i, 0], coef[i, 1], coef[i, 2], coef[i, 3], coef[i, 4]
         c1, s1 = np.cos(a[i]), np.sin(a[i])
@@ -195,9 +201,11 @@ def _kernel(a: FloatArray, tau: FloatArray, load: FloatArray, coef: FloatArray, 
             r1[j, i], r2[j, i] = d1, d2
             ext = rj - l0[i]
             kj = 0.0 if slack_law[i] and ext <= 0.0 else k[j, i]
-            f = kj * ext + tau[j]       # spring and cable act along the same line
+            tj = pieces[j, i] if per_piece else tau[j]
+            f = kj * ext + tj           # spring and cable act along the same line
             energy += 0.5 * kj * ext * ext
             lengths[j] += rj
+            work += tj * rj
             grad[i] += f * d1
             hess[i, i] += f * d2 + kj * d1 * d1
     fx, fy, mom = load[0], load[1], load[2]
@@ -223,14 +231,18 @@ def _kernel(a: FloatArray, tau: FloatArray, load: FloatArray, coef: FloatArray, 
                 hess[i, l] += w * W[q, i] * W[q, l]
     for i in range(n):
         grad[i] += -fx * jac[0, i] - fy * jac[1, i] - 2.0 * mom
-    pi = energy + tau[0] * lengths[0] + tau[1] * lengths[1] - fx * x - fy * y - mom * th
+    cables = work if per_piece else tau[0] * lengths[0] + tau[1] * lengths[1]
+    pi = energy + cables - fx * x - fy * y - mom * th
     tip = np.array([x, y, th])
     return g, r, r1, r2, energy, pi, grad, hess, tip, jac, lengths
 
 
 @functools.lru_cache(maxsize=64)
-def _no_fix(n: int) -> tuple[NDArray[np.bool_], FloatArray]:
-    return np.zeros((2, n), bool), np.zeros((3, 2, n))
+def _no_fix(n: int) -> tuple[NDArray[np.bool_], FloatArray, FloatArray]:
+    return np.zeros((2, n), bool), np.zeros((3, 2, n)), np.zeros((2, n))
+
+
+_NO_TAU = np.zeros(2)
 
 
 #: Below this fraction of the stack's size a piece's rho' is taken one-sided (see
@@ -281,6 +293,10 @@ def piece(seg: Segment, alpha: float, loop: int, size: float) -> tuple[float, fl
 def evaluate(m: StackModel, a: FloatArray, tau: FloatArray, load: FloatArray) -> Eval:
     """Pi, grad Pi, Hess Pi at alpha for tensions tau and load (Fx, Fy, M).
 
+    ``tau`` is (2,): one tension per cable (frictionless eyelets), or (2, n):
+    the tension of every piece, per cable, base to tip (eyelet friction); Pi
+    is then the potential of those piece tensions held fixed.
+
     The trigonometric polynomial of rho^2 is evaluated by a small compiled
     kernel on the model's coefficients (from
     :func:`tenstack.model.segment.loop_coefficients`) for speed; the tests check it
@@ -292,14 +308,19 @@ def evaluate(m: StackModel, a: FloatArray, tau: FloatArray, load: FloatArray) ->
     a = np.ascontiguousarray(a, dtype=np.float64)
     tau = np.ascontiguousarray(tau, dtype=np.float64)
     load = np.ascontiguousarray(load, dtype=np.float64)
-    fix, given = _no_fix(m.n)
-    out = _kernel(a, tau, load, m.coef, m.k, m.l0, m.W, m.c, m.tension_only, fix, given)
+    fix, given, pieces = _no_fix(m.n)
+    per_piece = tau.ndim == 2
+    if per_piece:
+        tau, pieces = _NO_TAU, tau
+    out = _kernel(a, tau, pieces, per_piece, load, m.coef, m.k, m.l0, m.W, m.c, m.tension_only,
+                  fix, given)
     small = out[0] < 1e-6 * m.coef[:, 0].min()
     if small.any():
         given = np.zeros((3, 2, m.n))
         for j, i in zip(*np.nonzero(small), strict=True):
             given[:, j, i] = piece(m.stack.segments[i], float(a[i]), int(j) + 1, m.size)
-        out = _kernel(a, tau, load, m.coef, m.k, m.l0, m.W, m.c, m.tension_only, small, given)
+        out = _kernel(a, tau, pieces, per_piece, load, m.coef, m.k, m.l0, m.W, m.c,
+                      m.tension_only, small, given)
     _g, r, r1, r2, energy, pi, grad, hess, tip, jac, lengths = out
     return Eval(r, r1, r2, float(energy), float(pi), grad, hess, tip, jac, lengths)
 
@@ -329,10 +350,14 @@ def potential(stack: Stack, alphas: ArrayLike, tensions: ArrayLike = (0.0, 0.0),
     """(Pi, grad Pi, Hess Pi) at ``alphas`` for tension control (analytic).
 
     With tensions = the KKT multipliers this is also the Lagrangian of length
-    control, so its gradient is the KKT stationarity residual.
+    control, so its gradient is the KKT stationarity residual. ``tensions``
+    (2, n) are piece tensions (eyelet friction): grad Pi is then the
+    equilibrium residual of virtual work, dE/dalpha + sum_k T_k drho_k/dalpha
+    - load terms (Hess Pi lacks the derivatives of the T_k).
     """
     m = model(stack)
-    tau = np.asarray(tensions, dtype=float).reshape(2)
+    tau = np.asarray(tensions, dtype=float)
+    tau = tau.reshape(2, m.n) if tau.size == 2 * m.n and tau.ndim == 2 else tau.reshape(2)
     ev = evaluate(m, joint_angles(m, alphas), tau, load_vector(tip_force, tip_moment))
     return ev.pi, ev.grad, ev.hess
 

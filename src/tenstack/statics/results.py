@@ -15,6 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 from tenstack.io.jsonio import json_ready
 from tenstack.statics.contacts import Constraint, Contact
 from tenstack.statics.control import Mode
+from tenstack.statics.eyelets import EyeletReport
 from tenstack.statics.failures import Failure
 from tenstack.statics.model import FloatArray
 
@@ -125,6 +126,8 @@ class Equilibrium:
     #: forces of touches), what :func:`~tenstack.statics.kkt_residual` checks
     constraints: tuple[Constraint, ...] = ()
     multipliers: tuple[float, ...] = ()
+    #: eyelet friction: piece tensions, wrap angles and eyelet states (None: frictionless)
+    friction: EyeletReport | None = None
 
     @property
     def slack(self) -> tuple[bool, bool]:
@@ -162,6 +165,8 @@ class Equilibrium:
         }
         if self.commanded is not None:
             out["commanded_lengths"] = _list(self.commanded)
+        if self.friction is not None:
+            out |= self.friction.to_dict()
         return out
 
 
@@ -211,6 +216,9 @@ class Trajectory:
     #: per step, the active contact constraints and their multipliers (to continue from)
     constraints: tuple[tuple[Constraint, ...], ...] = ()
     multipliers: tuple[tuple[float, ...], ...] = ()
+    #: per step, eyelet friction's report (piece tensions, wrap angles, eyelet
+    #: states; None where no equilibrium); empty when frictionless
+    friction: tuple[EyeletReport | None, ...] = ()
 
     @property
     def in_contact(self) -> NDArray[np.bool_]:

@@ -7,6 +7,7 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import ArrayLike
 
+from tenstack.model.cables import Cables
 from tenstack.model.stack import Stack
 from tenstack.statics.command import Command
 from tenstack.statics.contacts import (
@@ -16,19 +17,22 @@ from tenstack.statics.contacts import (
     feasibility,
 )
 from tenstack.statics.continuation import Tracker, path_from_rest, rest_pose
-from tenstack.statics.control import Mode, control_mode
+from tenstack.statics.control import ControlMode, Mode, control_mode
 from tenstack.statics.curvature import curvature
 from tenstack.statics.equilibria import state_of
+from tenstack.statics.eyelets import EyeletReport
 from tenstack.statics.failures import Failure
+from tenstack.statics.friction import friction_mode
 from tenstack.statics.model import FloatArray, load_vector, model
 from tenstack.statics.results import Equilibrium, Trajectory
 from tenstack.statics.stability import is_stable
 
 
-def trajectory(stack: Stack, commands: ArrayLike, mode: Mode = "tension",
+def trajectory(stack: Stack, commands: ArrayLike, mode: Mode | ControlMode = "tension",
                tip_force: ArrayLike = (0.0, 0.0), tip_moment: float = 0.0,
                start: Equilibrium | None = None,
-               callback: Callable[[int, int], None] | None = None) -> Trajectory:
+               callback: Callable[[int, int], None] | None = None,
+               cables: Cables | None = None) -> Trajectory:
     """Quasi-static path of equilibria for a sequence of commands.
 
     ``commands`` is (S, 2): tensions (mode "tension") or commanded lengths
@@ -36,9 +40,11 @@ def trajectory(stack: Stack, commands: ArrayLike, mode: Mode = "tension",
     continuation from rest (or from ``start``); each next one from the
     previous equilibrium, with adaptive sub-steps so snap-throughs and
     singular crossings between samples are found and located.
-    ``callback(i, S)`` reports progress.
+    ``callback(i, S)`` reports progress. ``cables`` with eyelet friction:
+    the path goes through slip, stick and reversal, each row's eyelet states
+    and piece tensions in ``.friction`` (:mod:`tenstack.statics.friction`).
     """
-    control = control_mode(mode)
+    control = friction_mode(control_mode(mode), stack, cables)
     cmds = np.asarray(commands, dtype=float)
     if cmds.ndim != 2 or cmds.shape[1] != 2 or cmds.shape[0] < 1:
         raise ValueError(f"commands must have shape (S, 2), got {cmds.shape}")
@@ -60,11 +66,11 @@ def trajectory(stack: Stack, commands: ArrayLike, mode: Mode = "tension",
     contacts: list[tuple[Contact, ...]] = [()] * S
     tracker = Tracker(m, control)
     if start is not None:
-        st = state_of(m, start)
         u_prev = Command(
             np.asarray(start.commanded if start.commanded is not None else start.tensions,
                        dtype=float), np.asarray(start.tip_force, dtype=float),
             float(start.tip_moment))
+        st = control.resume(m, state_of(m, start), start.friction, u_prev)
     else:
         rest = rest_pose(control, m, Command.of(cmds[0], load))
         if isinstance(rest, Failure):
@@ -80,6 +86,7 @@ def trajectory(stack: Stack, commands: ArrayLike, mode: Mode = "tension",
     lost = False
     cons_at: list[tuple[Constraint, ...]] = [()] * S
     mu_at: list[tuple[float, ...]] = [()] * S
+    reports: list[EyeletReport | None] = [None] * S
     for i in range(S):
         u = Command.of(cmds[i], load)
         if lost:
@@ -111,6 +118,7 @@ def trajectory(stack: Stack, commands: ArrayLike, mode: Mode = "tension",
         short[i] = st.ev.rho < m.l0
         contacts[i] = contact_reports(m, st.contacts, st.mu, st.a) if st.contacts else ()
         cons_at[i], mu_at[i] = st.contacts, tuple(float(v) for v in st.mu)
+        reports[i] = control.report(m, st)
         if callback is not None:
             callback(i + 1, S)
     radius = curvature(stack, np.where(np.isfinite(alphas), alphas, 0.0)).radius
@@ -120,7 +128,8 @@ def trajectory(stack: Stack, commands: ArrayLike, mode: Mode = "tension",
                       (float(load[0]), float(load[1])), float(load[2]), bool(ok.all()),
                       "ok" if first is None else f"step {first[0]}: {first[1].message}",
                       None if first is None else first[1], feasible, clearance, tuple(contacts),
-                      tuple(tracker.events), short, tuple(cons_at), tuple(mu_at))
+                      tuple(tracker.events), short, tuple(cons_at), tuple(mu_at),
+                      tuple(reports) if any(r is not None for r in reports) else ())
 
 
 def _empty_trajectory(mode: Mode, cmds: FloatArray, load: FloatArray, n: int,

@@ -7,6 +7,7 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import ArrayLike
 
+from tenstack.model.cables import Cables
 from tenstack.model.stack import Stack
 from tenstack.statics.control import ControlMode, Mode, control_mode
 from tenstack.statics.model import StackModel, load_vector, model
@@ -18,11 +19,14 @@ def workspace(stack: Stack, mode: Mode = "tension",
               first: ArrayLike = (0.0, 1.0), second: ArrayLike = (0.0, 1.0),
               shape: tuple[int, int] = (100, 100), tip_force: ArrayLike = (0.0, 0.0),
               tip_moment: float = 0.0,
-              callback: Callable[[int, int], None] | None = None) -> Workspace:
+              callback: Callable[[int, int], None] | None = None,
+              cables: Cables | None = None) -> Workspace:
     """Tip positions/orientations at stable equilibria over a command grid.
 
     ``first``/``second``: (low, high) of the left/right command (tensions or
-    lengths by ``mode``), sampled on ``shape`` points each.
+    lengths by ``mode``), sampled on ``shape`` points each. ``cables`` with
+    eyelet friction: every grid point reached along that monotone (loading)
+    path, the eyelet states carried from the first column into each row.
     """
     n1, n2 = int(shape[0]), int(shape[1])
     if n1 < 1 or n2 < 1:
@@ -33,7 +37,7 @@ def workspace(stack: Stack, mode: Mode = "tension",
     m = model(stack)
     control = control_mode(mode)
     col = trajectory(stack, np.stack([g1, np.full(n1, g2[0])], axis=1), mode,
-                     tip_force, tip_moment)
+                     tip_force, tip_moment, cables=cables)
     A = np.full((n1, n2, m.n), np.nan)
     T = np.full((n1, n2, 3), np.nan)
     TE = np.full((n1, n2, 2), np.nan)
@@ -50,9 +54,10 @@ def workspace(stack: Stack, mode: Mode = "tension",
         cmds = np.stack([np.full(n2, g1[i]), g2], axis=1)
         if col.ok[i]:
             start = _row_start(m, col, i, control)
-            row = trajectory(stack, cmds, mode, tip_force, tip_moment, start=start)
+            row = trajectory(stack, cmds, mode, tip_force, tip_moment, start=start,
+                             cables=cables)
         else:
-            row = trajectory(stack, cmds, mode, tip_force, tip_moment)
+            row = trajectory(stack, cmds, mode, tip_force, tip_moment, cables=cables)
         A[i], T[i], TE[i], LE[i], EN[i] = row.alphas, row.tips, row.tensions, row.lengths, \
             row.energy
         ST[i], OK[i], R[i] = row.stable, row.ok, row.radius
@@ -76,4 +81,5 @@ def _row_start(m: StackModel, col: Trajectory, i: int, control: ControlMode) -> 
                        commanded=control.commanded(col.commands[i]),
                        active=control.taut(lam), beyond_singularity=tuple(np.abs(a) > m.alpha_sing),
                        feasible=bool(col.feasible[i]), constraints=col.constraints[i],
-                       multipliers=col.multipliers[i])
+                       multipliers=col.multipliers[i],
+                       friction=col.friction[i] if col.friction else None)
