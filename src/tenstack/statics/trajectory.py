@@ -32,7 +32,7 @@ def trajectory(stack: Stack, commands: ArrayLike, mode: Mode | ControlMode = "te
                tip_force: ArrayLike = (0.0, 0.0), tip_moment: float = 0.0,
                start: Equilibrium | None = None,
                callback: Callable[[int, int], None] | None = None,
-               cables: Cables | None = None) -> Trajectory:
+               resume: bool = True, cables: Cables | None = None) -> Trajectory:
     """Quasi-static path of equilibria for a sequence of commands.
 
     ``commands`` is (S, 2): tensions (mode "tension") or commanded lengths
@@ -40,9 +40,13 @@ def trajectory(stack: Stack, commands: ArrayLike, mode: Mode | ControlMode = "te
     continuation from rest (or from ``start``); each next one from the
     previous equilibrium, with adaptive sub-steps so snap-throughs and
     singular crossings between samples are found and located.
-    ``callback(i, S)`` reports progress. ``cables`` with eyelet friction:
-    the path goes through slip, stick and reversal, each row's eyelet states
-    and piece tensions in ``.friction`` (:mod:`tenstack.statics.friction`).
+    ``callback(i, S)`` reports progress. After a failure (the lengths
+    unreachable, no equilibrium) the later commands look for the lost branch
+    again (Newton from the last good pose) if ``resume``, else they are left
+    without an equilibrium: a quasi-static drive ends there. ``cables`` with
+    eyelet friction: the path goes through slip, stick and reversal, each
+    row's eyelet states and piece tensions in ``.friction``
+    (:mod:`tenstack.statics.friction`).
     """
     control = friction_mode(control_mode(mode), stack, cables)
     cmds = np.asarray(commands, dtype=float)
@@ -89,6 +93,10 @@ def trajectory(stack: Stack, commands: ArrayLike, mode: Mode | ControlMode = "te
     reports: list[EyeletReport | None] = [None] * S
     for i in range(S):
         u = Command.of(cmds[i], load)
+        if lost and not resume:
+            if callback is not None:
+                callback(i + 1, S)
+            continue
         if lost:
             # after a failure (a cable piece at zero length, no equilibrium) only
             # look for the lost branch again: Newton from the last good pose
