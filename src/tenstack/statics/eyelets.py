@@ -45,10 +45,15 @@ import numpy as np
 
 from tenstack.statics.capstan import Chain, Eyelets, beyond, chain
 from tenstack.statics.command import Command, load_rate
-from tenstack.statics.contacts import Constraint, evaluate_constraints, stops_crossed
+from tenstack.statics.contacts import (
+    Constraint,
+    ConstraintEval,
+    evaluate_constraints,
+    stops_crossed,
+)
 from tenstack.statics.failures import Failure, Reason
 from tenstack.statics.model import Eval, FloatArray, StackModel, evaluate, in_range
-from tenstack.statics.solvers import NEWTON_MAX_STEP, Solved, State, gradient_tolerance
+from tenstack.statics.solvers import NEWTON_MAX_STEP, State, gradient_tolerance
 
 #: Eyelet state codes in ``sign``: the direction the cable slides through a slipping eyelet.
 SLIP_IN, SLIP_OUT = 1, -1
@@ -118,9 +123,9 @@ class FrictionState(State):
     the base of a taut cable in length control), with ``sign`` (2, n) the
     slip direction of the others (:data:`SLIP_IN`, :data:`SLIP_OUT`) and
     ``winch`` (2,) that of the base in length control; ``slack`` (2,) cables
-    without tension, ``free`` (2, n) the eyelets with mu = 0. ``chain`` is the capstan law at ``a``, ``pieces`` its
-    piece tensions; ``jac`` the Jacobian J of the equilibrium (contact
-    curvature included), ``grows`` the gradients of the holding eyelets'
+    without tension, ``free`` (2, n) the eyelets with mu = 0. ``chain`` is the
+    capstan law at ``a``, ``pieces`` its piece tensions; ``jac`` the Jacobian J
+    of the equilibrium (contact curvature included), ``grows`` the gradients of the holding eyelets'
     lengths, ``kkt`` the Newton matrix at ``a``; ``command`` the cable values
     it was solved for; ``history`` every eyelet event on the way here.
     """
@@ -202,7 +207,8 @@ class Setting:
 
 def _system(m: StackModel, s: Setting, a: FloatArray, lam: FloatArray,
             cons: list[Constraint], mus: FloatArray
-            ) -> tuple[Chain, Eval, FloatArray, FloatArray, FloatArray, FloatArray, object]:
+            ) -> tuple[Chain, Eval, FloatArray, FloatArray, FloatArray, FloatArray,
+                       tuple[FloatArray, ConstraintEval]]:
     """Residual, Jacobian J, constraint rows and the Newton matrix at one iterate."""
     ch = chain(s.ey, a, s.held, s.sign, s.actuator, lam, s.slack)
     ev = evaluate(m, a, ch.tensions, s.load)
@@ -232,7 +238,7 @@ def _system(m: StackModel, s: Setting, a: FloatArray, lam: FloatArray,
 
 def newton_friction(m: StackModel, s: Setting, a: FloatArray, lam: FloatArray,
                     cons: tuple[Constraint, ...], mu: FloatArray, active: tuple[int, ...],
-                    maxit: int) -> Solved:
+                    maxit: int) -> FrictionState | Failure:
     """Newton on the friction equilibrium for fixed eyelet states (module docstring).
 
     Unknowns: alpha, the multipliers of the holding eyelets (``lam`` (2, n),
