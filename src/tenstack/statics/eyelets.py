@@ -127,7 +127,7 @@ class FrictionState(State):
     capstan law at ``a``, ``pieces`` its piece tensions; ``jac`` the Jacobian J
     of the equilibrium (contact curvature included), ``grows`` the gradients of the holding eyelets'
     lengths, ``kkt`` the Newton matrix at ``a``; ``command`` the cable values
-    it was solved for; ``history`` every eyelet event on the way here.
+    (and ``load`` the tip load) it was solved for; ``history`` every eyelet event on the way here.
     """
 
     held: np.ndarray = field(default_factory=lambda: np.zeros((2, 0), bool))
@@ -140,6 +140,7 @@ class FrictionState(State):
     grows: FloatArray = field(default_factory=lambda: _EMPTY)
     kkt: FloatArray = field(default_factory=lambda: _EMPTY)
     command: FloatArray = field(default_factory=lambda: np.zeros(2))
+    load: FloatArray = field(default_factory=lambda: np.zeros(3))
     history: tuple[EyeletEvent, ...] = ()
 
     @property

@@ -62,6 +62,8 @@ from tenstack.statics.solvers import ACTIVE_SET_ROUNDS, NEWTON_MAXIT, Solved, St
 SLIDE_RTOL = 1e-12
 #: A sticking eyelet slips once its tension ratio leaves the cone by this (relative).
 CONE_RTOL = 1e-11
+#: A rate of sliding below this fraction of the rates of the pieces' lengths is none.
+RATE_RTOL = 1e-9
 
 
 class FrictionControl(ControlMode):
@@ -239,11 +241,11 @@ def at_pose(m: StackModel, ey: Eyelets, st: State, held: np.ndarray, sign: np.nd
     res = newton_friction(m, s, st.a, lam, st.contacts, st.mu, st.active, NEWTON_MAXIT)
     if isinstance(res, Failure):
         raise ValueError(f"no equilibrium with these eyelet states here: {res.message}")
-    return _finished(res, ey, length, winch, u.cables, history)
+    return _finished(res, ey, length, winch, u, history)
 
 
 def _finished(st: FrictionState, ey: Eyelets, length: bool, winch: np.ndarray,
-              cables: FloatArray, history: tuple[EyeletEvent, ...]) -> FrictionState:
+              u: Command, history: tuple[EyeletEvent, ...]) -> FrictionState:
     """The solved state with its actuator tensions (length control: the winch side of
     the base eyelet), winch directions, command and history."""
     lam = st.lam
@@ -252,7 +254,8 @@ def _finished(st: FrictionState, ey: Eyelets, length: bool, winch: np.ndarray,
         grow = np.exp(winch * ey.mu[:, 0] * st.chain.phi[:, 0])
         lam = np.where(st.slack, 0.0, np.maximum(st.pieces[:, 0], 0.0) * grow)
     return replace(st, lam=np.asarray(lam, float), winch=np.asarray(winch, np.int64),
-                   command=np.asarray(cables, float).copy(), history=history)
+                   command=np.asarray(u.cables, float).copy(), load=u.load.copy(),
+                   history=history)
 
 
 def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: Command,
@@ -318,7 +321,9 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
                     active.add(add[0])
                     lam[add[0], 0] = 0.0
                 continue
-        change = _inconsistent(res, s, start, length)
+        du = Command(u.cables - prev.command, u.force - prev.load[:2],
+                     u.moment - float(prev.load[2]))
+        change = _inconsistent(res, s, start, length, du)
         if change is not None:
             j, e, state = change
             held[j, e] = state == 0
@@ -331,19 +336,28 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
                 cons, mus = grown, np.concatenate([mus, np.zeros(len(grown) - len(cons))])
                 continue
         done = replace(res, held=h, sign=sign.copy())
-        return _finished(done, ey, length, winch, u.cables,
+        return _finished(done, ey, length, winch, u,
                          prev.history + _events(m, prev, done, winch, u))
     return Failure(Reason.DEGENERATE, "no consistent eyelet states")
 
 
-def _inconsistent(st: FrictionState, s: Setting, start: FloatArray,
-                  length: bool) -> tuple[int, int, int] | None:
+def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool,
+                  du: Command) -> tuple[int, int, int] | None:
     """The first eyelet (base first) whose state the solution contradicts, and its new
-    state (0: stick, or the slip direction), or None."""
+    state (0: stick, or the slip direction), or None.
+
+    A slipping eyelet contradicts its state where the cable moved through it
+    against its slip direction over the step; where the step is too short for
+    the motion to be resolved (below ``SLIDE_RTOL`` x size: the step halving of
+    the continuation locating a reversal at the step's start) the direction is
+    the sign of its rate along the step with the states held (the tangent).
+    """
     assert st.chain is not None
     T, phi, mu = st.pieces, st.chain.phi, s.ey.mu
     ell = beyond(st.ev.rho)
     tol_l = SLIDE_RTOL * s.ey.size
+    rate: FloatArray | None = None
+    floor = 0.0
     for e in range(T.shape[1]):
         for j in (0, 1):
             if s.slack[j] or mu[j, e] == 0 or (length and e == 0):
@@ -358,6 +372,13 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray,
                     return j, e, SLIP_OUT
                 continue
             moved = ell[j, e] - start[j, e]
+            if abs(moved) <= tol_l:
+                if rate is None:
+                    piece_rates = st.ev.drho * friction_tangent(st, du)
+                    rate = beyond(piece_rates)
+                    floor = float(np.abs(piece_rates).sum()) * RATE_RTOL
+                moved = float(rate[j, e])
+                moved = 0.0 if abs(moved) <= floor else 2.0 * tol_l * float(np.sign(moved))
             if (s.sign[j, e] == SLIP_IN and moved > tol_l) or \
                     (s.sign[j, e] == SLIP_OUT and moved < -tol_l):
                 return j, e, 0

@@ -1,0 +1,169 @@
+"""Hysteresis of a command cycle with eyelet friction: the loop, its width, the work.
+
+One cable is driven through a closed cycle -- tension control: from 0 up to
+``amplitude`` and back; length control: reeled in by ``amplitude`` from its
+length at rest and paid out again -- the other cable held (tension 0, or its
+length at rest), and the quasi-static path (:func:`tenstack.statics.trajectory`
+with the eyelet friction of ``cables``) is the loop: tip angle and tip
+position against the command, the loading branch above or below the
+unloading one.
+
+Work (per cable j, base eyelet e = 0, the actuator's tension T_-1, l_e the
+length of cable beyond eyelet e, l_0 = L_j the cable's length in the stack).
+With the equilibrium of virtual work, dE = -sum_k T_k drho_k + F.dp + M dtheta,
+and sum_k T_k drho_k = sum_k T_k (dl_k - dl_{k+1}), so
+
+    -T_-1 dL + F.dp + M dtheta = dE + sum_e (T_{e-1} - T_e) (-dl_e):
+
+the actuator's work plus the load's is the change of spring energy plus the
+work dissipated at the eyelets, each term (T_{e-1} - T_e)(-dl_e) >= 0 (a
+slipping eyelet passes cable towards its lower-tension side, a sticking one
+passes none). Around a closed cycle dE = 0: the actuator's work equals the
+dissipated work. Both sides are integrated here independently (trapezoids
+over the steps) and ``balance`` is their difference (the quadrature's error,
+O(step^2), plus what snap-throughs dissipate dynamically, which the
+quasi-static integrals do not see: ``snaps`` says how many occurred).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from tenstack.model.cables import Cables
+from tenstack.model.stack import Stack
+from tenstack.statics.capstan import beyond
+from tenstack.statics.control import Mode, control_mode
+from tenstack.statics.model import FloatArray, evaluate, load_vector, model
+from tenstack.statics.results import Trajectory
+from tenstack.statics.trajectory import trajectory
+
+
+@dataclass(frozen=True)
+class HysteresisLoop:
+    """The loop of one command cycle (module docstring), S rows, loading then unloading.
+
+    ``commands`` (S,) the driven cable's command (tension, or commanded length),
+    ``loading`` (S,) True on the way out (row 0 and the turning point included);
+    ``tip`` (S, 3) x, y, theta; ``actuator`` (S, 2) the actuators' tensions;
+    ``lengths`` (S, 2) the cables' lengths. ``width_angle`` / ``width_position``:
+    the largest difference of tip angle / tip position between the two branches
+    at the same command; ``actuator_work`` the actuators' work on the stack over
+    the cycle, ``load_work`` the tip load's, ``energy_change`` the spring
+    energy's, ``dissipated`` (2, n) each eyelet's dissipated work (per cable,
+    base first), ``balance`` = actuator_work + load_work - energy_change -
+    sum(dissipated). ``trajectory`` is the path itself (eyelet states per row).
+    """
+
+    mode: Mode
+    cable: str
+    commands: FloatArray
+    loading: NDArray[np.bool_]
+    tip: FloatArray
+    actuator: FloatArray
+    lengths: FloatArray
+    width_angle: float
+    width_position: float
+    actuator_work: float
+    load_work: float
+    energy_change: float
+    dissipated: FloatArray
+    balance: float
+    snaps: int
+    success: bool
+    reason: str
+    trajectory: Trajectory
+
+    @property
+    def total_dissipated(self) -> float:
+        return float(self.dissipated.sum())
+
+    def to_dict(self) -> dict[str, object]:
+        """The JSON summary (the rows go to :meth:`csv_rows`)."""
+        return {"mode": self.mode, "cable": self.cable, "steps": len(self.commands),
+                "success": self.success, "reason": self.reason,
+                "width_angle": self.width_angle, "width_position": self.width_position,
+                "actuator_work": self.actuator_work, "load_work": self.load_work,
+                "energy_change": self.energy_change, "dissipated": self.total_dissipated,
+                "dissipated_per_eyelet": {"left": [float(v) for v in self.dissipated[0]],
+                                          "right": [float(v) for v in self.dissipated[1]]},
+                "balance": self.balance, "snap_throughs": self.snaps}
+
+    def csv_rows(self) -> tuple[list[str], list[list[object]]]:
+        """Header and rows of the loop's CSV: one row per command."""
+        header = ["step", "branch", "command", "x", "y", "theta", "actuator_left",
+                  "actuator_right", "length_left", "length_right"]
+        rows: list[list[object]] = [
+            [i, "loading" if self.loading[i] else "unloading", float(self.commands[i]),
+             *map(float, self.tip[i]), *map(float, self.actuator[i]),
+             *map(float, self.lengths[i])] for i in range(len(self.commands))]
+        return header, rows
+
+
+def cycle_commands(stack: Stack, mode: Mode, cable: str, amplitude: float,
+                   steps: int) -> FloatArray:
+    """The (2 steps - 1, 2) commands of the cycle: ``steps`` out, then back the same way."""
+    if cable not in ("left", "right"):
+        raise ValueError(f"cable must be 'left' or 'right', got {cable!r}")
+    if steps < 2:
+        raise ValueError(f"steps must be >= 2, got {steps}")
+    if not (np.isfinite(amplitude) and amplitude > 0):
+        raise ValueError(f"amplitude must be finite and > 0, got {amplitude!r}")
+    j = 0 if cable == "left" else 1
+    s = np.linspace(0.0, 1.0, steps)
+    if control_mode(mode).name == "tension":
+        out = np.zeros((steps, 2))
+        out[:, j] = amplitude * s
+    else:
+        m = model(stack)
+        rest = evaluate(m, np.zeros(m.n), np.zeros(2), np.zeros(3)).lengths
+        if amplitude >= rest[j]:
+            raise ValueError(f"amplitude {amplitude!r} must be below the cable's length at "
+                             f"rest ({rest[j]:.6g})")
+        out = np.tile(rest, (steps, 1))
+        out[:, j] = rest[j] - amplitude * s
+    return np.concatenate([out, out[-2::-1]])
+
+
+def hysteresis(stack: Stack, cables: Cables, mode: Mode = "tension", cable: str = "left",
+               amplitude: float = 1.0, steps: int = 101, tip_force: ArrayLike = (0.0, 0.0),
+               tip_moment: float = 0.0) -> HysteresisLoop:
+    """The hysteresis loop of one command cycle of ``cable`` (module docstring)."""
+    cmds = cycle_commands(stack, mode, cable, amplitude, steps)
+    tr = trajectory(stack, cmds, mode, tip_force, tip_moment, cables=cables)
+    j = 0 if cable == "left" else 1
+    S = len(cmds)
+    m = model(stack)
+    load = load_vector(tip_force, tip_moment)
+    actuator = np.zeros((S, 2))
+    pieces = np.zeros((S, 2, m.n))
+    ell = np.zeros((S, 2, m.n))
+    for i in range(S):
+        rep = tr.friction[i] if tr.friction else None
+        if rep is not None:
+            actuator[i], pieces[i] = rep.actuator, rep.pieces
+        else:  # frictionless (or no equilibrium): one tension per cable
+            actuator[i] = tr.tensions[i]
+            pieces[i] = np.repeat(np.asarray(tr.tensions[i])[:, None], m.n, axis=1)
+        if tr.ok[i]:
+            ell[i] = beyond(evaluate(m, tr.alphas[i], np.zeros(2), load).rho)
+    upper = np.concatenate([actuator[:, :, None], pieces[:, :, :-1]], axis=2)
+    drop = upper - pieces                       # T_{e-1} - T_e, (S, 2, n)
+    dissipated = np.sum(0.5 * (drop[1:] + drop[:-1]) * -(ell[1:] - ell[:-1]), axis=0)
+    dL = np.diff(tr.lengths, axis=0)
+    work = float(np.sum(-0.5 * (actuator[1:] + actuator[:-1]) * dL))
+    dp = np.diff(tr.tips, axis=0)
+    load_work = float(np.sum(dp[:, :2] @ load[:2]) + load[2] * np.sum(dp[:, 2]))
+    de = float(tr.energy[-1] - tr.energy[0])
+    half = steps - 1
+    up, down = tr.tips[:half + 1], tr.tips[half:][::-1]
+    width_angle = float(np.nanmax(np.abs(up[:, 2] - down[:, 2])))
+    width_position = float(np.nanmax(np.hypot(up[:, 0] - down[:, 0], up[:, 1] - down[:, 1])))
+    loading = np.arange(S) <= half
+    return HysteresisLoop(control_mode(mode).name, cable, cmds[:, j].copy(), loading,
+                          tr.tips.copy(), actuator, tr.lengths.copy(), width_angle,
+                          width_position, work, load_work, de, dissipated,
+                          work + load_work - de - float(dissipated.sum()), len(tr.snaps),
+                          tr.success, tr.reason, tr)
