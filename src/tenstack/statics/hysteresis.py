@@ -2,8 +2,8 @@
 
 One cable is driven through a closed cycle -- tension control: from 0 up to
 ``amplitude`` and back; length control: reeled in by ``amplitude`` from its
-length at rest and paid out again -- the other cable held (tension 0, or its
-length at rest), and the quasi-static path (:func:`tenstack.statics.trajectory`
+length at rest and paid out again -- the other cable slack (tension 0, or
+paid out to twice its length at rest), and the quasi-static path (:func:`tenstack.statics.trajectory`
 with the eyelet friction of ``cables``) is the loop: tip angle and tip
 position against the command, the loading branch above or below the
 unloading one.
@@ -122,7 +122,8 @@ def cycle_commands(stack: Stack, mode: Mode, cable: str, amplitude: float,
         if amplitude >= rest[j]:
             raise ValueError(f"amplitude {amplitude!r} must be below the cable's length at "
                              f"rest ({rest[j]:.6g})")
-        out = np.tile(rest, (steps, 1))
+        # the other cable paid out to twice its length at rest: slack all the way
+        out = np.tile(2.0 * rest, (steps, 1))
         out[:, j] = rest[j] - amplitude * s
     return np.concatenate([out, out[-2::-1]])
 
