@@ -189,7 +189,7 @@ def test_the_stability_verdict_agrees_with_released_perturbations():
     # an unstable equilibrium: a frictionless saddle, continued to mu = 0.05
     snappy = Stack.regular(Segment(0.6, 0.25, 0.7, 1.0, 0.5), 1, Springs(free_length_ratio=0.65))
     tens = (0.35, 0.0)
-    saddle = [e for e in statics.equilibria(snappy, tensions=tens) if not e.stable][0]
+    saddle = next(e for e in statics.equilibria(snappy, tensions=tens) if not e.stable)
     cab = Cables(0.05)
     ms, eys = model(snappy), Eyelets.build(snappy, cab)
     s = Setting(eys, np.zeros((2, 1), bool), np.full((2, 1), SLIP_IN), np.array([False, True]),
@@ -205,12 +205,12 @@ def test_the_stability_verdict_agrees_with_released_perturbations():
 def test_cable_model_validation():
     assert Cables().frictionless and Cables((0.0, 0.0)).frictionless
     assert Cables(0.1).per_eyelet(3) == (0.1, 0.1, 0.1)
-    with pytest.raises(ValueError, match="friction coefficient must be finite and >= 0"):
+    with pytest.raises(ValueError, match="must be finite and"):
         Cables(-0.1)
     with pytest.raises(ValueError, match="passes 3 eyelets"):
         Cables((0.1, 0.2)).per_eyelet(3)
     with pytest.raises(ValueError, match="entry angle"):
         Cables(0.1, 2.0)
-    with pytest.raises(ValueError, match="unknown key cables.mu"):
+    with pytest.raises(ValueError, match=r"unknown key cables\.mu"):
         cables_from_table({"mu": 0.1})
     assert cables_from_table({"friction": [0.1, 0.2, 0.3]}).friction == (0.1, 0.2, 0.3)

@@ -3,10 +3,10 @@
 One cable is driven through a closed cycle -- tension control: from 0 up to
 ``amplitude`` and back; length control: reeled in by ``amplitude`` from its
 length at rest and paid out again -- the other cable slack (tension 0, or
-paid out to twice its length at rest), and the quasi-static path (:func:`tenstack.statics.trajectory`
-with the eyelet friction of ``cables``) is the loop: tip angle and tip
-position against the command, the loading branch above or below the
-unloading one.
+paid out to twice its length at rest), and the quasi-static path
+(:func:`tenstack.statics.trajectory` with the eyelet friction of ``cables``)
+is the loop: tip angle and tip position against the command, the loading
+branch above or below the unloading one.
 
 Work (per cable j, base eyelet e = 0, the actuator's tension T_-1, l_e the
 length of cable beyond eyelet e, l_0 = L_j the cable's length in the stack).
