@@ -18,6 +18,14 @@ import numpy as np
 import typer
 
 from tenstack.cli import app
+from tenstack.cli.cables import (
+    EntryOpt,
+    FrictionOpt,
+    cables_of,
+    eyelet_cells,
+    eyelet_header,
+    eyelet_rows,
+)
 from tenstack.cli.common import (
     Segments,
     SpringFlags,
@@ -138,6 +146,9 @@ def _print_equilibrium(stack: Stack, eq: statics.Equilibrium, title: str) -> Non
     if short:
         lines.append(("springs shorter than l0", ", ".join(short)))
     table("", ["quantity", "value"], [[k, v] for k, v in lines])
+    if eq.friction is not None:
+        table("Eyelets (base first)", ["cable", "eyelet", "state", "wrap angle [rad]",
+                                       "piece tension"], eyelet_rows(stack, eq.friction))
 
 
 def _contact_text(c: statics.Contact) -> str:
@@ -162,6 +173,8 @@ def equilibrium_cmd(
     include_infeasible: Annotated[bool, typer.Option(
         "--include-infeasible", help="--all: list stationary points where bodies pass "
         "through each other too")] = False,
+    friction: FrictionOpt = None,
+    entry: EntryOpt = None,
     json: JsonFlag = False,
     *, design_: Design, springs_: SpringFlags,
 ) -> None:
@@ -172,7 +185,11 @@ def equilibrium_cmd(
     _one_command(tensions, lengths)
     _check_command(tensions, lengths, tip_force, tip_moment)
     stack = stack_of(design_, springs_, segments)
+    cables = cables_of(design_, friction, entry)
     if all_:
+        if not cables.frictionless:
+            raise typer.BadParameter("--all lists the equilibria of frictionless eyelets; with "
+                                     "friction an equilibrium depends on the path to it")
         if starts < 1:
             raise typer.BadParameter(f"--starts must be >= 1, got {starts}")
         eqs = statics.equilibria(stack, tensions, lengths, tip_force, tip_moment,
@@ -193,7 +210,7 @@ def equilibrium_cmd(
                                                        "feasible", "contacts"], rows)
         typer.echo(eqs.reason)
         return
-    eq = statics.equilibrium(stack, tensions, lengths, tip_force, tip_moment)
+    eq = statics.equilibrium(stack, tensions, lengths, tip_force, tip_moment, cables=cables)
     if json:
         emit_json(_eq_dict(stack, eq))
         return
@@ -256,6 +273,9 @@ def _trajectory_csv(stack: Stack, tr: statics.Trajectory) -> str:
              int(tr.ok[i]), int(tr.feasible[i]), int(tr.in_contact[i]),
              float(tr.min_clearance[i]), _contacts_cell(tr.contacts[i])]
             for i in range(len(tr.commands))]
+    if tr.friction:  # eyelet friction: the state of every eyelet and every piece's tension
+        header += eyelet_header(stack)
+        rows = [r + eyelet_cells(stack, tr.friction[i]) for i, r in enumerate(rows)]
     return _csv(header, rows)
 
 
@@ -276,6 +296,8 @@ def trajectory_cmd(
     segments: Segments = None,
     out: OutOpt = Path("trajectory"),
     figure: Annotated[bool, typer.Option(help="write the figure")] = True,
+    friction: FrictionOpt = None,
+    entry: EntryOpt = None,
     json: JsonFlag = False,
     *, design_: Design, springs_: SpringFlags,
 ) -> None:
@@ -287,7 +309,8 @@ def trajectory_cmd(
     _check_command(None, None, tip_force, tip_moment)
     stack = stack_of(design_, springs_, segments)
     cmds = _commands(frm, to, steps, back, path)
-    tr = statics.trajectory(stack, cmds, md, tip_force, tip_moment)
+    tr = statics.trajectory(stack, cmds, md, tip_force, tip_moment,
+                            cables=cables_of(design_, friction, entry))
     files: dict[str, str | bytes] = {f"{out}.csv": _trajectory_csv(stack, tr)}
     if figure:
         from tenstack.plotting import mpl
@@ -305,6 +328,8 @@ def trajectory_cmd(
         "contact_events": [e.to_dict() for e in tr.events],
         "files": written,
     }
+    if tr.friction and tr.friction[-1] is not None:
+        report["eyelet_events"] = [e.to_dict() for e in tr.friction[-1].events]
     if json:
         emit_json(report)
         return
@@ -356,6 +381,8 @@ def workspace_cmd(
     tip_moment: TipMoment = 0.0,
     segments: Segments = None,
     out: OutOpt = Path("workspace"),
+    friction: FrictionOpt = None,
+    entry: EntryOpt = None,
     json: JsonFlag = False,
     *, design_: Design, springs_: SpringFlags,
 ) -> None:
@@ -375,7 +402,8 @@ def workspace_cmd(
         default = (0.6 * home, 1.4 * home)
     r1 = first if first is not None else default
     r2 = second if second is not None else r1
-    ws = statics.workspace(stack, md, r1, r2, grid, tip_force, tip_moment)
+    ws = statics.workspace(stack, md, r1, r2, grid, tip_force, tip_moment,
+                           cables=cables_of(design_, friction, entry))
     from tenstack.plotting import mpl
 
     fig = mpl.workspace_figure(stack, ws)

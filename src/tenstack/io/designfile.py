@@ -38,6 +38,7 @@ from pathlib import Path
 from typing import Any
 
 from tenstack.io.textfile import read_small_text
+from tenstack.model.cables import cables_from_table
 from tenstack.model.segment import PARAMETERS, Segment
 from tenstack.model.springs import SPRING_PARAMETERS, Springs
 from tenstack.model.stack import Stack
@@ -76,7 +77,7 @@ _SEGMENT_KEYS = {*PARAMETERS, "lambda"}
 _SPRING_KEYS = {*SPRING_PARAMETERS, "law"}
 _CONTACT_KEYS = {"clearance"}
 #: Tables other modules read (validated there); known so that typos are caught.
-EXTRA_TABLES = {"stack"}
+EXTRA_TABLES = {"stack", "cables"}
 
 
 def _number(where: str, key: str, value: Any) -> float:
@@ -138,6 +139,10 @@ def parse_design(data: Mapping[str, Any], source: str = "design") -> Design:
     except ValueError as exc:
         raise DesignFileError(f"{source}: {exc}") from None
     extra = {k: data[k] for k in EXTRA_TABLES if k in data}
+    try:  # [cables]: eyelet friction and the entry direction (tenstack.model.cables)
+        cables_from_table(extra.get("cables"))
+    except ValueError as exc:
+        raise DesignFileError(f"{source}: {exc}") from None
     return Design(segment, springs, extra, clearance)
 
 

@@ -32,7 +32,7 @@ from typing import Any, Literal
 CABLE_KEYS = ("friction", "entry")
 
 #: ``entry`` along the first piece at home instead of an angle.
-FIRST_PIECE = "first-piece"
+FIRST_PIECE: Literal["first-piece"] = "first-piece"
 
 Entry = float | Literal["first-piece"]
 

@@ -43,6 +43,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from tenstack.io.jsonio import json_ready
 from tenstack.statics.capstan import Chain, Eyelets, beyond, chain
 from tenstack.statics.command import Command, load_rate
 from tenstack.statics.contacts import (
@@ -79,7 +80,8 @@ class EyeletEvent:
     ratio: float
 
     def to_dict(self) -> dict[str, object]:
-        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
+        return {k: (list(v) if isinstance(v, tuple) else json_ready(v) if isinstance(v, float)
+                    else v) for k, v in self.__dict__.items()}
 
 
 @dataclass(frozen=True)

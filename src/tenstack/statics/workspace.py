@@ -23,6 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 from tenstack.model.cables import Cables
 from tenstack.model.stack import Stack
 from tenstack.statics.control import ControlMode, Mode, control_mode
+from tenstack.statics.friction_workspace import loading_workspace
 from tenstack.statics.model import FloatArray, StackModel, evaluate, load_vector, model
 from tenstack.statics.results import Equilibrium, Trajectory, Workspace
 from tenstack.statics.trajectory import trajectory
@@ -39,9 +40,8 @@ def workspace(stack: Stack, mode: Mode = "tension",
     ``first``/``second``: (low, high) of the left/right command (tensions or
     lengths by ``mode``), sampled on ``shape`` points each; the arrays are
     indexed by those samples whatever order they are driven in (module docstring).
-    ``cables`` with eyelet friction: every grid point reached along that drive
-    (a loading path from rest), the eyelet states carried from the first
-    column into each row.
+    ``cables`` with eyelet friction: every grid point reached by loading from
+    rest instead (:mod:`tenstack.statics.friction_workspace`).
     """
     n1, n2 = int(shape[0]), int(shape[1])
     if n1 < 1 or n2 < 1:
@@ -49,11 +49,13 @@ def workspace(stack: Stack, mode: Mode = "tension",
     lo1, hi1 = (float(v) for v in np.asarray(first, float).reshape(2))
     lo2, hi2 = (float(v) for v in np.asarray(second, float).reshape(2))
     g1, g2 = np.linspace(lo1, hi1, n1), np.linspace(lo2, hi2, n2)
+    if cables is not None and not cables.frictionless:
+        return loading_workspace(stack, mode, g1, g2, tip_force, tip_moment, cables, callback)
     m = model(stack)
     control = control_mode(mode)
     o1, o2 = drive_order(control, m, g1), drive_order(control, m, g2)
     col = trajectory(stack, np.stack([g1[o1], np.full(n1, g2[o2[0]])], axis=1), mode,
-                     tip_force, tip_moment, resume=False, cables=cables)
+                     tip_force, tip_moment, resume=False)
     A = np.full((n1, n2, m.n), np.nan)
     T = np.full((n1, n2, 3), np.nan)
     TE = np.full((n1, n2, 2), np.nan)
@@ -69,8 +71,7 @@ def workspace(stack: Stack, mode: Mode = "tension",
     for k, i in enumerate(o1):
         cmds = np.stack([np.full(n2, g1[i]), g2[o2]], axis=1)
         start = _row_start(m, col, k, control) if col.ok[k] else None
-        row = trajectory(stack, cmds, mode, tip_force, tip_moment, start=start, resume=False,
-                         cables=cables)
+        row = trajectory(stack, cmds, mode, tip_force, tip_moment, start=start, resume=False)
         A[i, o2], T[i, o2], TE[i, o2], LE[i, o2] = row.alphas, row.tips, row.tensions, \
             row.lengths
         EN[i, o2], ST[i, o2], OK[i, o2], R[i, o2] = row.energy, row.stable, row.ok, row.radius
@@ -102,5 +103,4 @@ def _row_start(m: StackModel, col: Trajectory, i: int, control: ControlMode) -> 
                        commanded=control.commanded(col.commands[i]),
                        active=control.taut(lam), beyond_singularity=tuple(np.abs(a) > m.alpha_sing),
                        feasible=bool(col.feasible[i]), constraints=col.constraints[i],
-                       multipliers=col.multipliers[i],
-                       friction=col.friction[i] if col.friction else None)
+                       multipliers=col.multipliers[i])
