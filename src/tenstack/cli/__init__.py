@@ -23,6 +23,7 @@ app = typer.Typer(
 
 # Registration: each module adds its commands to ``app`` when imported.
 from tenstack.cli import export as _export  # noqa: E402,F401
+from tenstack.cli import friction as _friction  # noqa: E402,F401
 from tenstack.cli import optimize as _optimize  # noqa: E402,F401
 from tenstack.cli import reproduce as _reproduce  # noqa: E402,F401
 from tenstack.cli import segment as _segment  # noqa: E402,F401

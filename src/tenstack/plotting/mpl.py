@@ -35,6 +35,7 @@ from tenstack.plotting import style
 
 if TYPE_CHECKING:
     from tenstack.statics import Trajectory, Workspace
+    from tenstack.statics.hysteresis import HysteresisLoop
 
 FloatArray = NDArray[np.float64]
 
@@ -348,4 +349,44 @@ def workspace_figure(stack: Stack, ws: Workspace) -> Figure:
         ax.set_title("tip orientation over the commands")
         ax.grid(False)
         fig.tight_layout()
+    return fig
+
+
+def hysteresis_figure(loop: HysteresisLoop) -> Figure:
+    """The hysteresis loop of a command cycle (:func:`tenstack.statics.hysteresis.hysteresis`):
+    tip angle and tip position against the command, loading solid, unloading dashed."""
+    fig, axes = new_figure(style.PAGE_WIDTH, style.PAGE_WIDTH * 0.36, ncols=2)
+    label = "tension" if loop.mode == "tension" else "commanded length"
+    turn = np.arange(len(loop.loading)) == int(loop.loading.sum()) - 1
+    up, down = loop.loading, ~loop.loading | turn  # the turning point on both branches
+    with style.use():
+        for ax, y, name in ((axes[0], loop.tip[:, 2], r"tip angle $\theta$ [rad]"),
+                            (axes[1], loop.tip[:, 0], "tip x")):
+            ax.plot(loop.commands[up], y[up], color=style.CABLE_COLORS[0], label="loading")
+            ax.plot(loop.commands[down], y[down], color=style.CABLE_COLORS[1], ls="--",
+                    label="unloading")
+            ax.set_xlabel(f"{loop.cable} cable {label}")
+            ax.set_ylabel(name)
+        axes[0].set_title(f"width {loop.width_angle:.4g} rad, dissipated "
+                          f"{loop.total_dissipated:.4g}")
+        axes[1].set_title(f"tip position (width {loop.width_position:.4g})")
+        axes[0].legend(frameon=False, loc="best")
+    return fig
+
+
+def friction_fit_figure(tensions: FloatArray, columns: Sequence[str], measured: FloatArray,
+                        predicted: FloatArray, mu: float) -> Figure:
+    """Measured bends (points) and the fitted model (lines) against the larger tension."""
+    fig, ax = new_figure(style.PAGE_WIDTH * 0.5, style.PAGE_WIDTH * 0.36)
+    t = tensions.max(axis=1)
+    order = np.argsort(t, kind="stable")
+    with style.use():
+        for c, name in enumerate(columns):
+            color = style.segment_color(c)
+            ax.plot(t, measured[:, c], "o", ms=3, color=color, label=f"{name} measured")
+            ax.plot(t[order], predicted[order, c], color=color, lw=style.THIN,
+                    label=f"model, mu = {mu:.4g}")
+        ax.set_xlabel("actuator tension")
+        ax.set_ylabel("bend [rad]")
+        ax.legend(frameon=False, loc="best")
     return fig

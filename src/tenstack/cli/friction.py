@@ -1,0 +1,153 @@
+"""``tenstack stack hysteresis|actuation`` and ``tenstack fit friction``: eyelet friction.
+
+``stack hysteresis`` drives one cable through a closed cycle and writes the
+loop (CSV, figure) with its width and the work dissipated at the eyelets;
+``stack actuation`` gives the tension a target tip angle needs, without
+friction and with it, loading and unloading; ``fit friction DATA.csv`` fits
+mu (and optionally the spring stiffness) to measured tensions and bends
+(format: :mod:`tenstack.statics.friction_fit`; example: examples/friction_data.csv).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
+
+import typer
+
+from tenstack.cli import app
+from tenstack.cli.cables import EntryOpt, FrictionOpt, cables_of
+from tenstack.cli.common import (
+    Segments,
+    SpringFlags,
+    check_count,
+    emit_json,
+    lazy_module,
+    stack_of,
+    table,
+    with_design,
+    with_springs,
+)
+from tenstack.cli.stack import stack_app
+from tenstack.io.atomic import write_files
+from tenstack.io.designfile import Design
+from tenstack.io.textfile import read_small_text
+
+if TYPE_CHECKING:
+    from tenstack.statics import actuation as act
+    from tenstack.statics import friction_fit as ff
+    from tenstack.statics import hysteresis as hy
+else:  # scipy and the statics load when a command runs
+    act = lazy_module("tenstack.statics.actuation")
+    ff = lazy_module("tenstack.statics.friction_fit")
+    hy = lazy_module("tenstack.statics.hysteresis")
+
+fit_app = typer.Typer(name="fit", help="Fit model parameters to measurements.",
+                      no_args_is_help=True, rich_markup_mode=None)
+app.add_typer(fit_app, name="fit")
+
+CableOpt = Annotated[str, typer.Option("--cable", help="the driven cable: 'left' or 'right'")]
+JsonFlag = Annotated[bool, typer.Option("--json", help="print JSON (radians) instead of tables")]
+
+
+def _csv(header: list[str], rows: list[list[object]]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    for r in rows:
+        w.writerow([f"{v:.17g}" if isinstance(v, float) else v for v in r])
+    return buf.getvalue()
+
+
+def _summary(title: str, d: dict[str, object], json: bool) -> None:
+    if json:
+        emit_json(d)
+        return
+    table(title, ["quantity", "value"], [[k, str(v)] for k, v in d.items()])
+
+
+@stack_app.command("hysteresis")
+@with_springs
+@with_design
+def hysteresis_cmd(
+    mode: Annotated[str, typer.Option("--mode", help="'tension' or 'length' control")]
+    = "tension",
+    cable: CableOpt = "left",
+    amplitude: Annotated[float, typer.Option(
+        "--amplitude", help="the cycle's largest tension, or the length reeled in")] = 1.0,
+    steps: Annotated[int, typer.Option("--steps", help="commands out (and as many back)")]
+    = 101,
+    segments: Segments = None,
+    friction: FrictionOpt = None,
+    entry: EntryOpt = None,
+    out: Annotated[Path, typer.Option("--out", help="output stem: STEM.csv, STEM.png, "
+                                      "STEM.pdf")] = Path("hysteresis"),
+    json: JsonFlag = False,
+    *, design_: Design, springs_: SpringFlags,
+) -> None:
+    """The hysteresis loop of a command cycle: width, actuator and dissipated work."""
+    if mode not in ("tension", "length"):
+        raise typer.BadParameter(f"--mode must be 'tension' or 'length', got {mode!r}")
+    check_count("--steps", steps, 2, 100_000)
+    stack = stack_of(design_, springs_, segments)
+    loop = hy.hysteresis(stack, cables_of(design_, friction, entry),
+                         "tension" if mode == "tension" else "length", cable, amplitude, steps)
+    from tenstack.plotting import mpl
+
+    header, rows = loop.csv_rows()
+    files: dict[str, str | bytes] = {f"{out}.csv": _csv(header, rows)}
+    files.update({f"{out}.{fmt}": data
+                  for fmt, data in mpl.render(mpl.hysteresis_figure(loop)).items()})
+    written = [str(p) for p in write_files(files)]
+    _summary("Hysteresis loop", {**loop.to_dict(), "files": written}, json)
+
+
+@stack_app.command("actuation")
+@with_springs
+@with_design
+def actuation_cmd(
+    tip_angle: Annotated[float, typer.Option("--tip-angle", help="target tip angle [rad]")],
+    cable: CableOpt = "left",
+    overshoot: Annotated[float, typer.Option(
+        "--overshoot", help="unloading from this x the loading tension")] = 1.5,
+    segments: Segments = None,
+    friction: FrictionOpt = None,
+    entry: EntryOpt = None,
+    json: JsonFlag = False,
+    *, design_: Design, springs_: SpringFlags,
+) -> None:
+    """The actuator tension a target tip angle needs: frictionless, loading, unloading."""
+    stack = stack_of(design_, springs_, segments)
+    res = act.actuation(stack, cables_of(design_, friction, entry), tip_angle, cable, overshoot)
+    _summary("Actuator tension", res.to_dict(), json)
+
+
+@fit_app.command("friction")
+@with_springs
+@with_design
+def fit_friction_cmd(
+    data: Annotated[Path, typer.Argument(help="CSV: tension_left, tension_right, and "
+                                         "tip_angle and/or alpha_A, alpha_B, ...")],
+    stiffness: Annotated[bool, typer.Option(
+        "--stiffness", help="fit a factor on both spring stiffnesses too")] = False,
+    segments: Segments = None,
+    out: Annotated[Path | None, typer.Option(
+        "--out", help="output stem of the fit's plot: STEM.png, STEM.pdf")] = None,
+    json: JsonFlag = False,
+    *, design_: Design, springs_: SpringFlags,
+) -> None:
+    """Fit the eyelet friction mu (least squares, 95 % confidence interval)."""
+    stack = stack_of(design_, springs_, segments)
+    measured = ff.parse_data(read_small_text(data, "friction data"), stack)
+    fit = ff.fit_friction(stack, measured, stiffness)
+    summary = fit.to_dict()
+    if out is not None:
+        from tenstack.plotting import mpl
+
+        fig = mpl.friction_fit_figure(measured.tensions, measured.columns, measured.bend,
+                                      fit.predicted, fit.mu)
+        summary["files"] = [str(p) for p in write_files(
+            {f"{out}.{fmt}": b for fmt, b in mpl.render(fig).items()})]
+    _summary("Friction fit", summary, json)
