@@ -48,6 +48,20 @@ rho = l0 the spring counts as slack (the smaller one-sided Hessian, so a
 stability verdict there is the conservative one). Results list the springs
 shorter than their free length (``short_springs``).
 
+**Eyelet friction** (:mod:`~tenstack.statics.friction`, ``cables=Cables(mu)``):
+each cable passes n eyelets (the base, then every plate but the last); across
+a slipping eyelet the piece tensions obey the capstan law T_e = T_{e-1}
+e^(-+mu phi_e) (phi the wrap angle, :mod:`~tenstack.statics.capstan`), a
+sticking eyelet holds the cable length beyond it while the ratio stays in the
+cone. Equilibrium by virtual work with the piece tensions; the Jacobian is not
+symmetric (the capstan factors depend on alpha), and stability is the
+symmetric part of it positive definite on the tangent space of the active
+constraints (sticking eyelets' lengths, taut cables, contacts): Hill's
+positive second-order work, a perturbation released under the same eyelet
+states returns for every damping (:mod:`~tenstack.statics.eyelets`). Paths
+are path dependent (hysteresis, :mod:`~tenstack.statics.hysteresis`); mu = 0
+runs the frictionless code unchanged.
+
 Derivatives are analytic. Per cable piece (segment i, loop j) with
 g = rho^2 the degree-2 trigonometric polynomial of :mod:`tenstack.model.segment`,
 rho' = g'/(2 rho) and rho'' = (g'' - 2 rho'^2)/(2 rho); with the "piece
