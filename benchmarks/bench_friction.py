@@ -50,7 +50,7 @@ def main() -> None:
           f"{'cold equilibrium [ms]':>22s}")
     for name, traj, step, eq in rows:
         print(f"{name:14s} {traj:20.3f} {1e3 * step:14.3f} {1e3 * eq:22.2f}")
-    (_, t0, s0, e0), (_, t1, s1, e1) = rows
+    (_, t0, _s0, e0), (_, t1, s1, e1) = rows
     print(f"ratio friction / frictionless: trajectory {t1 / t0:.2f}, cold equilibrium "
           f"{e1 / e0:.2f}")
     print(f"targets: trajectory <= 1 s: {'met' if t1 <= 1 else 'NOT met'}; "
