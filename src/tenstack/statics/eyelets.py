@@ -152,10 +152,13 @@ class FrictionState(State):
 
     @property
     def touching(self) -> frozenset[tuple[object, ...]]:
-        """The active contacts and the eyelet states: the continuation locates a change
-        of either (an eyelet event) by halving its step, like a contact onset."""
+        """The active contacts and the sticking eyelets: the continuation locates a
+        change of either (an eyelet event) by halving its step, like a contact onset."""
         names = eyelet_states(self)
-        eyes = {("eyelet", j, e, names[j][e]) for j in (0, 1) for e in range(len(names[j]))}
+        # what is located is where an eyelet starts or stops sticking; a slack cable
+        # pulled again slips (in or out) from the step's start, nothing to locate
+        eyes = {("eyelet", j, e) for j in (0, 1) for e in range(len(names[j]))
+                if names[j][e] == "stick"}
         return frozenset({*(c.key for c in self.contacts), *eyes})
 
     def rows(self) -> FloatArray:
