@@ -42,6 +42,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import NDArray
 
 from tenstack.io.jsonio import json_ready
 from tenstack.statics.capstan import Chain, Eyelets, beyond, chain
@@ -154,11 +155,10 @@ class FrictionState(State):
     def touching(self) -> frozenset[tuple[object, ...]]:
         """The active contacts and the sticking eyelets: the continuation locates a
         change of either (an eyelet event) by halving its step, like a contact onset."""
-        names = eyelet_states(self)
         # what is located is where an eyelet starts or stops sticking; a slack cable
         # pulled again slips (in or out) from the step's start, nothing to locate
-        eyes = {("eyelet", j, e) for j in (0, 1) for e in range(len(names[j]))
-                if names[j][e] == "stick"}
+        eyes = {("eyelet", int(j), int(e)) for j, e in zip(*np.nonzero(_sticking(self)),
+                                                          strict=True)}
         return frozenset({*(c.key for c in self.contacts), *eyes})
 
     def rows(self) -> FloatArray:
@@ -170,6 +170,14 @@ class FrictionState(State):
     def hessian(self) -> FloatArray:
         """The symmetric part of the (non-symmetric) Jacobian J: the stability test's matrix."""
         return np.asarray(0.5 * (self.jac + self.jac.T))
+
+
+def _sticking(st: FrictionState) -> NDArray[np.bool_]:
+    """(2, n): the eyelets that stick (held, not by a winch, on a taut cable, mu > 0)."""
+    stick = st.held & ~st.slack[:, None] & ~st.free
+    if st.active and stick.shape[1]:
+        stick[list(st.active), 0] = False  # the winch holds the base in length control
+    return np.asarray(stick)
 
 
 def eyelet_states(st: FrictionState) -> tuple[tuple[str, ...], tuple[str, ...]]:
