@@ -42,6 +42,7 @@ PAGE_IDS = {
     "mechanism-graph", "energy-graph", "map-x", "map-y", "map-resolution", "map-graph",
     "map-status",
     "stack-card", "stack-mode", "stack-verdict", "stack-readout", "stack-graph",
+    "friction-mu", "hysteresis-graph", "hysteresis-readout",
 }
 
 PAPER_VALUES: dict[str, float | int | str | None] = {

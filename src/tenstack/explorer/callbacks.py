@@ -190,7 +190,25 @@ def _stack(app: dash.Dash) -> None:
                 "verdict_class": verdict_class(view.stable), "readout": view.readout}
 
 
+def _hysteresis(app: dash.Dash) -> None:
+    """The friction panel: mu and the design in, the loop out (explorer.hysteresis)."""
+    out = {"figure": Output(ID.hysteresis_graph, "figure"),
+           "readout": Output(ID.hysteresis_readout, "children")}
+
+    @app.callback(output=out, inputs={**_inputs((*DESIGN_FIELDS, "segments")),
+                                      "mu": Input(ID.friction_mu, "value")})
+    def loop(mu: Raw, **values: Raw) -> Reply:
+        from tenstack.explorer.hysteresis import hysteresis_view, parse_mu
+
+        try:
+            ctl = Controls.parse(values)
+            view = hysteresis_view(ctl.design(), ctl.segments, parse_mu(mu))
+        except ValueError as exc:
+            return _keep(out, readout=f"invalid: {exc}")
+        return {"figure": view.figure, "readout": view.readout}
+
+
 def register(app: dash.Dash) -> None:
     """Wire every control of the page (:mod:`tenstack.explorer.layout`) to its views."""
-    for wire in (_segment, _map, _plate_mode, _design_file, _stack):
+    for wire in (_segment, _map, _plate_mode, _design_file, _stack, _hysteresis):
         wire(app)

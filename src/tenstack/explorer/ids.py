@@ -58,6 +58,10 @@ class PageIds:
     stack_verdict: str = "stack-verdict"
     stack_readout: str = "stack-readout"
     stack_graph: str = "stack-graph"
+    # eyelet friction: the mu slider and the hysteresis loop (explorer.hysteresis)
+    friction_mu: str = "friction-mu"
+    hysteresis_graph: str = "hysteresis-graph"
+    hysteresis_readout: str = "hysteresis-readout"
 
 
 ID = PageIds()

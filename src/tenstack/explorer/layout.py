@@ -169,6 +169,19 @@ def _stack_card(start: Controls) -> html.Div:
                  id=ID.stack_card)
 
 
+def _hysteresis_card() -> html.Div:
+    """Eyelet friction: the mu slider and the loop (:mod:`tenstack.explorer.hysteresis`)."""
+    from tenstack.explorer.hysteresis import MU_MAX, MU_STEP
+
+    return _card("Eyelet friction: hysteresis of a tension cycle",
+                 html.Label("friction μ", className="ts-label"),
+                 dcc.Slider(id=ID.friction_mu, min=0.0, max=MU_MAX, step=MU_STEP, value=0.1,
+                            marks=None, tooltip={"placement": "bottom"}),
+                 dcc.Graph(id=ID.hysteresis_graph, config=GRAPH_CONFIG,
+                           style={"height": "360px"}),
+                 html.Div(id=ID.hysteresis_readout, className="ts-readout"))
+
+
 def page(start: Controls) -> html.Div:
     """The whole page, its controls at ``start``."""
     return html.Div([
@@ -179,7 +192,8 @@ def page(start: Controls) -> html.Div:
             html.Div([_design_card(start), _springs_card(start), _file_card()],
                      className="ts-side"),
             html.Div([_result_card(), _segment_card(start),
-                      html.Div([_map_card(), _stack_card(start)], className="ts-grid")],
+                      html.Div([_map_card(), _stack_card(start)], className="ts-grid"),
+                      _hysteresis_card()],
                      className="ts-side"),
         ]),
     ])
