@@ -208,7 +208,7 @@ def _text(driver, element_id: str) -> str:
     return driver.find_element("id", element_id).text
 
 
-SLIDERS = 15  # design 6, springs 3, alpha, segments, stack commands 4
+SLIDERS = 16  # design 6, springs 3, alpha, segments, stack commands 4, friction mu
 
 
 def _open(driver, url: str) -> str:

@@ -214,3 +214,21 @@ def test_cable_model_validation():
     with pytest.raises(ValueError, match=r"unknown key cables\.mu"):
         cables_from_table({"mu": 0.1})
     assert cables_from_table({"friction": [0.1, 0.2, 0.3]}).friction == (0.1, 0.2, 0.3)
+
+
+@pytest.mark.parametrize("clearance", [0.0, 0.05])
+def test_friction_and_contact_work_together(clearance):
+    # the unit design ends on its stops (d1 on a1) when pulled hard
+    stack = Stack.regular(Segment(1, 1, 1, 1, 1), 3, clearance=clearance)
+    for mu in (0.1, 0.3):
+        eq = statics.equilibrium(stack, tensions=(0.5, 0.0), cables=Cables(mu))
+        assert eq.success and eq.stable and eq.feasible
+        assert eq.contacts and all(c.force > 0 for c in eq.contacts)
+        assert statics.kkt_residual(stack, eq) <= 1e-9
+        assert np.abs(eq.alphas).max() <= model(stack).stops.max() + 1e-12
+        rep = eq.friction
+        s = np.array([1.0 if x == "slip-in" else -1.0 for x in rep.states[0]])
+        before = np.concatenate([[0.5], rep.pieces[0, :-1]])
+        ok = np.isin(rep.states[0], ("slip-in", "slip-out"))
+        assert np.abs((rep.pieces[0] / before - np.exp(-s * mu * rep.wrap[0]))[ok]).max() \
+            < 1e-12

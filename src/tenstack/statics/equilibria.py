@@ -287,7 +287,9 @@ def kkt_residual(stack: Stack, eq: Equilibrium) -> float:
     With contacts: max |grad Pi - sum_k mu_k grad g_k| and, for every active
     contact, |g_k| and max(0, -mu_k) (the force pushes, never pulls).
     """
-    _, grad, _ = potential(stack, eq.alphas, eq.tensions, eq.tip_force, eq.tip_moment)
+    # with eyelet friction the cables act by their piece tensions (virtual work)
+    tensions = eq.tensions if eq.friction is None else eq.friction.pieces
+    _, grad, _ = potential(stack, eq.alphas, tensions, eq.tip_force, eq.tip_moment)
     mu = np.asarray(eq.multipliers, dtype=float)
     if eq.constraints:
         ce = evaluate_constraints(model(stack), eq.constraints, joint_angles(model(stack),

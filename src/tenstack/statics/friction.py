@@ -38,7 +38,7 @@ from numpy.typing import ArrayLike
 from tenstack.kinematics.clearance import feature_valid, smallest_gap, touching
 from tenstack.model.cables import Cables
 from tenstack.model.stack import Stack, segment_names
-from tenstack.statics.capstan import Eyelets, beyond, wrap_angles
+from tenstack.statics.capstan import Eyelets, beyond, chain, wrap_angles
 from tenstack.statics.command import Command
 from tenstack.statics.contacts import ACTIVATE_RTOL, Constraint, Touch
 from tenstack.statics.control import ControlMode, LengthControl, Mode, TensionControl
@@ -55,6 +55,7 @@ from tenstack.statics.eyelets import (
     newton_friction,
 )
 from tenstack.statics.failures import Failure, Reason
+from tenstack.statics.friction_fall import fall_path
 from tenstack.statics.model import Eval, FloatArray, StackModel, evaluate, model
 from tenstack.statics.solvers import ACTIVE_SET_ROUNDS, NEWTON_MAXIT, Solved, State
 
@@ -136,10 +137,22 @@ class FrictionControl(ControlMode):
         """The snap-through: a descent with ``st``'s piece tensions frozen, then the
         equilibrium with every eyelet slipping the way its cable moved (module docstring)."""
         fs = self.friction_state(m, st, u)
-        if self.length:
-            landed = self.base.descend(m, a0, u, fs.lam, False, fs.contacts)
-        else:
-            landed = descend(m, a0, fs.pieces, u.load, False, fs.contacts)
+        if not self.length:
+            # not a descent of Pi: the forces are no gradient (tenstack.statics.friction_fall)
+            a1, sign, stops, landed_ = fall_path(m, self.ey, fs, a0, u.cables, u.load)
+            cons: tuple[Constraint, ...] = stops
+            mus = np.zeros(len(stops))
+            if not landed_:
+                # the piece tensions where the motion stopped, frozen for the descent
+                pieces = chain(self.ey, a1, np.zeros_like(fs.held), sign, u.cables,
+                               np.zeros_like(fs.pieces), u.cables <= 0).tensions
+                near = descend(m, a1, pieces, u.load, False, stops)
+                if isinstance(near, Failure):
+                    return near
+                a1, cons, mus = near.a, near.contacts, near.mu
+            return settle(m, self.ey, replace(fs, held=np.zeros_like(fs.held), sign=sign), a1,
+                          u, False, NEWTON_MAXIT, cons=cons, mu=mus)
+        landed = self.base.descend(m, a0, u, fs.lam, False, fs.contacts)
         if isinstance(landed, Failure):
             return landed
         before = beyond(fs.ev.rho)
@@ -281,6 +294,7 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
         held[again], sign[again] = False, SLIP_IN
     a = np.asarray(a0, float)
     seen: set[tuple[object, ...]] = set()
+    by_rate = True
     P_ref = m.bodies.positions(prev.a) if len(m.checks.pairs) else None
     for _ in range(4 * ACTIVE_SET_ROUNDS + 4 * n):
         act = tuple(sorted(active))
@@ -292,7 +306,12 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
             refs[:, 0] = u.cables
         key = (h.tobytes(), sign.tobytes(), act, frozenset(c.key for c in cons))
         if key in seen:
-            return Failure(Reason.DEGENERATE, "eyelet states cycle (a degenerate command)")
+            if not by_rate:
+                return Failure(Reason.DEGENERATE, "eyelet states cycle (a degenerate command)")
+            # stick and slip both contradicted only by the sliding rate: the eyelet is
+            # on the cone without sliding (impending slip), which the slip state is
+            by_rate = False
+            seen.clear()
         seen.add(key)
         s = Setting(ey, h, sign, slack, refs, np.zeros(2) if length else u.cables, u.load)
         res = newton_friction(m, s, a, lam, cons, mus, act, maxit)
@@ -323,7 +342,7 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
                 continue
         du = Command(u.cables - prev.command, u.force - prev.load[:2],
                      u.moment - float(prev.load[2]))
-        change = _inconsistent(res, s, start, length, du)
+        change = _inconsistent(res, s, start, length, du if by_rate else None)
         if change is not None:
             j, e, state = change
             held[j, e] = state == 0
@@ -342,7 +361,7 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
 
 
 def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool,
-                  du: Command) -> tuple[int, int, int] | None:
+                  du: Command | None) -> tuple[int, int, int] | None:
     """The first eyelet (base first) whose state the solution contradicts, and its new
     state (0: stick, or the slip direction), or None.
 
@@ -350,7 +369,8 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool
     against its slip direction over the step; where the step is too short for
     the motion to be resolved (below ``SLIDE_RTOL`` x size: the step halving of
     the continuation locating a reversal at the step's start) the direction is
-    the sign of its rate along the step with the states held (the tangent).
+    the sign of its rate along the step with the states held (the tangent),
+    unless ``du`` is None.
     """
     assert st.chain is not None
     T, phi, mu = st.pieces, st.chain.phi, s.ey.mu
@@ -372,7 +392,7 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool
                     return j, e, SLIP_OUT
                 continue
             moved = ell[j, e] - start[j, e]
-            if abs(moved) <= tol_l:
+            if abs(moved) <= tol_l and du is not None:
                 if rate is None:
                     piece_rates = st.ev.drho * friction_tangent(st, du)
                     rate = beyond(piece_rates)
