@@ -10,8 +10,6 @@ mu (and optionally the spring stiffness) to measured tensions and bends
 
 from __future__ import annotations
 
-import csv
-import io
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -30,7 +28,7 @@ from tenstack.cli.common import (
     with_design,
     with_springs,
 )
-from tenstack.cli.stack import stack_app
+from tenstack.cli.stack import _csv, stack_app
 from tenstack.io.atomic import write_files
 from tenstack.io.designfile import Design
 from tenstack.io.textfile import read_small_text
@@ -50,15 +48,6 @@ app.add_typer(fit_app, name="fit")
 
 CableOpt = Annotated[str, typer.Option("--cable", help="the driven cable: 'left' or 'right'")]
 JsonFlag = Annotated[bool, typer.Option("--json", help="print JSON (radians) instead of tables")]
-
-
-def _csv(header: list[str], rows: list[list[object]]) -> str:
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    for r in rows:
-        w.writerow([f"{v:.17g}" if isinstance(v, float) else v for v in r])
-    return buf.getvalue()
 
 
 def _summary(title: str, d: dict[str, object], json: bool) -> None:

@@ -250,6 +250,17 @@ def _system(m: StackModel, s: Setting, a: FloatArray, lam: FloatArray,
     return ch, ev, r, h, jac, G, (K, ce)
 
 
+def _onto_stops(m: StackModel, a: FloatArray, con: list[Constraint],
+                mus: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """An iterate that crosses a stop lands on it and the stop joins ``con`` (in place)
+    with force 0: Newton must not step through a zero-length piece."""
+    for sc in stops_crossed(m, a, con, 0.0):
+        a[sc.segment] = sc.side * m.stops[sc.segment]
+        con.append(sc)
+        mus = np.append(mus, 0.0)
+    return a, mus
+
+
 def newton_friction(m: StackModel, s: Setting, a: FloatArray, lam: FloatArray,
                     cons: tuple[Constraint, ...], mu: FloatArray, active: tuple[int, ...],
                     maxit: int) -> FrictionState | Failure:
@@ -261,14 +272,9 @@ def newton_friction(m: StackModel, s: Setting, a: FloatArray, lam: FloatArray,
     The result's ``lam`` is ``s.actuator`` (set by the caller in length
     control), ``active`` the taut cables.
     """
-    a = a.copy()
     lam = lam.copy()
     con = list(cons)
-    mus = np.asarray(mu, dtype=float).copy()
-    for sc in stops_crossed(m, a, con, 0.0):
-        a[sc.segment] = sc.side * m.stops[sc.segment]
-        con.append(sc)
-        mus = np.append(mus, 0.0)
+    a, mus = _onto_stops(m, a.copy(), con, np.asarray(mu, dtype=float).copy())
     hj, he = np.nonzero(s.held)
     ltol = 1e-13 * m.size
     n = m.n
@@ -291,11 +297,7 @@ def newton_friction(m: StackModel, s: Setting, a: FloatArray, lam: FloatArray,
             d *= NEWTON_MAX_STEP / big
         a = a - d[:n]
         lam[hj, he] -= d[n:n + len(hj)]
-        mus = mus - d[n + len(hj):]
-        for sc in stops_crossed(m, a, con, 0.0):
-            a[sc.segment] = sc.side * m.stops[sc.segment]
-            con.append(sc)
-            mus = np.append(mus, 0.0)
+        a, mus = _onto_stops(m, a, con, mus - d[n + len(hj):])
         if not in_range(a):
             return Failure(Reason.LEFT_RANGE, "left the joint range |alpha| < pi")
     return Failure(Reason.NOT_CONVERGED, "Newton did not converge (eyelet friction)")

@@ -39,7 +39,7 @@ MAX_STEP = 0.05
 #: The fall ends where a step moves less than this [rad].
 STEP_TOL = 1e-11
 #: Steps of the fall at most.
-MAX_STEPS = 2000
+MAX_STEPS = 300
 
 
 def fall_path(m: StackModel, ey: Eyelets, fs: FrictionState, a0: FloatArray,
