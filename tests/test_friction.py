@@ -232,3 +232,14 @@ def test_friction_and_contact_work_together(clearance):
         ok = np.isin(rep.states[0], ("slip-in", "slip-out"))
         assert np.abs((rep.pieces[0] / before - np.exp(-s * mu * rep.wrap[0]))[ok]).max() \
             < 1e-12
+
+
+def test_frictionless_potential_keeps_its_summation_order():
+    # the kernel with piece tensions must leave the frictionless Pi's bits alone: the
+    # golden outputs print Pi to the last digit
+    m = model(STACK)
+    a, tau, load = np.array([0.3, -0.2, 0.5]), np.array([0.6, 0.2]), np.array([0.0, -0.1, 0.05])
+    ev = evaluate(m, a, tau, load)
+    x, y, th = ev.tip
+    assert ev.pi == (ev.energy + tau[0] * ev.lengths[0] + tau[1] * ev.lengths[1]
+                     - load[0] * x - load[1] * y - load[2] * th)

@@ -231,8 +231,10 @@ def _kernel(a: FloatArray, tau: FloatArray, pieces: FloatArray, per_piece: bool,
                 hess[i, l] += w * W[q, i] * W[q, l]
     for i in range(n):
         grad[i] += -fx * jac[0, i] - fy * jac[1, i] - 2.0 * mom
-    cables = work if per_piece else tau[0] * lengths[0] + tau[1] * lengths[1]
-    pi = energy + cables - fx * x - fy * y - mom * th
+    if per_piece:
+        pi = energy + work - fx * x - fy * y - mom * th
+    else:  # the frictionless sum in its own order: the same bits as without friction
+        pi = energy + tau[0] * lengths[0] + tau[1] * lengths[1] - fx * x - fy * y - mom * th
     tip = np.array([x, y, th])
     return g, r, r1, r2, energy, pi, grad, hess, tip, jac, lengths
 
