@@ -121,7 +121,13 @@ class FrictionControl(ControlMode):
 
     def tangent(self, m: StackModel, st: State, du: Command,
                 u: Command | None = None) -> FloatArray:
-        return friction_tangent(self.friction_state(m, st, u), du)
+        try:
+            fs = self.friction_state(m, st, u)
+        except ValueError:
+            # a plain state the continuation made up (a predictor with another cable
+            # taut) that no friction state holds: no tangent, the corrector solves
+            return np.zeros(m.n)
+        return friction_tangent(fs, du)
 
     def descend(self, m: StackModel, a0: FloatArray, u: Command, lam0: FloatArray | None,
                 far: bool, cons: tuple[Constraint, ...] = ()) -> Solved:
