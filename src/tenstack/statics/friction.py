@@ -301,7 +301,7 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
     a = np.asarray(a0, float)
     seen: set[tuple[object, ...]] = set()
     by_rate = True
-    P_ref = m.bodies.positions(prev.a) if len(m.checks.pairs) else None
+    bodies = len(m.checks.pairs) > 0
     for _ in range(4 * ACTIVE_SET_ROUNDS + 4 * n):
         act = tuple(sorted(active))
         slack = ~np.isin(np.arange(2), act) if length else u.cables <= 0
@@ -355,8 +355,8 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
             if state != 0:
                 sign[j, e] = state
             continue
-        if P_ref is not None:
-            grown = _touches(m, P_ref, res)
+        if bodies:
+            grown = _touches(m, prev.a, res)
             if grown is not None:
                 cons, mus = grown, np.concatenate([mus, np.zeros(len(grown) - len(cons))])
                 continue
@@ -411,19 +411,25 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool
     return None
 
 
-def _touches(m: StackModel, P_ref: FloatArray, st: FrictionState
+def _touches(m: StackModel, a_ref: FloatArray, st: FrictionState
              ) -> tuple[Constraint, ...] | None:
     """Contacts to add where bodies of different segments come closer than c (the
     touching feature found from the step's start), or None."""
     tol = ACTIVATE_RTOL * m.size
-    P = m.bodies.positions(st.a)
-    cons = tuple(Touch(feature_valid(c.feature, P)) if isinstance(c, Touch) else c
-                 for c in st.contacts)
-    if any(x.key != y.key for x, y in zip(cons, st.contacts, strict=True)):
-        return cons
+    cons = st.contacts
+    P = None
+    if any(isinstance(c, Touch) for c in cons):
+        P = m.bodies.positions(st.a)
+        cons = tuple(Touch(feature_valid(c.feature, P)) if isinstance(c, Touch) else c
+                     for c in st.contacts)
+        if any(x.key != y.key for x, y in zip(cons, st.contacts, strict=True)):
+            return cons
     if smallest_gap(m.checks, st.a) >= m.clearance - tol:
         return None
+    if P is None:
+        P = m.bodies.positions(st.a)
     on = {c.key for c in cons}
+    P_ref = m.bodies.positions(a_ref)
     new = [t for t in (Touch(f) for f in touching(m.checks, P_ref, P, m.clearance, tol))
            if t.key not in on]
     return (*cons, *new) if new else None
