@@ -292,12 +292,14 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
     cons = prev.contacts if cons is None else tuple(cons)
     mus = prev.mu if mu is None else np.asarray(mu, float)
     active = set(prev.active)
+    fresh = np.zeros(2, bool)
     if length:
         dc = u.cables - prev.command
         winch = np.where(dc < 0, SLIP_IN, np.where(dc > 0, SLIP_OUT, winch))
     else:
         again = prev.slack & (u.cables > 0)  # a slack cable pulled again is loaded
         held[again], sign[again] = False, SLIP_IN
+        fresh = again
     a = np.asarray(a0, float)
     seen: set[tuple[object, ...]] = set()
     by_rate = True
@@ -351,6 +353,10 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
         change = _inconsistent(res, s, start, length, du if by_rate else None)
         if change is not None:
             j, e, state = change
+            if state == 0 and fresh[j]:
+                # a cable loaded from slack had no tension to stick with: it slips the
+                # way it moves
+                state = -int(sign[j, e])
             held[j, e] = state == 0
             if state != 0:
                 sign[j, e] = state
