@@ -5,7 +5,8 @@ control modes (:mod:`tenstack.statics.control`) with eyelet friction
 (:mod:`tenstack.statics.eyelets`, :mod:`tenstack.statics.capstan`). The
 continuation (:mod:`tenstack.statics.continuation`) follows them like any
 mode: each step is solved warm from the last equilibrium with that
-equilibrium's eyelet states as the trial (a return-mapping loop, :func:`settle`):
+equilibrium's eyelet states as the trial (a return-mapping loop,
+:func:`tenstack.statics.return_mapping.settle`):
 
 * a slipping eyelet whose cable would slide against its slip direction over
   the step (the length beyond it grows while it slips in, or shrinks while it
@@ -35,12 +36,11 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tenstack.kinematics.clearance import feature_valid, smallest_gap, touching
 from tenstack.model.cables import Cables
-from tenstack.model.stack import Stack, segment_names
+from tenstack.model.stack import Stack
 from tenstack.statics.capstan import Eyelets, beyond, chain, wrap_angles
 from tenstack.statics.command import Command
-from tenstack.statics.contacts import ACTIVATE_RTOL, Constraint, Touch
+from tenstack.statics.contacts import Constraint
 from tenstack.statics.control import ControlMode, LengthControl, Mode, TensionControl
 from tenstack.statics.descent import descend
 from tenstack.statics.eyelets import (
@@ -54,17 +54,11 @@ from tenstack.statics.eyelets import (
     friction_tangent,
     newton_friction,
 )
-from tenstack.statics.failures import Failure, Reason
+from tenstack.statics.failures import Failure
 from tenstack.statics.friction_fall import fall_path
 from tenstack.statics.model import Eval, FloatArray, StackModel, evaluate, model
-from tenstack.statics.solvers import ACTIVE_SET_ROUNDS, NEWTON_MAXIT, Solved, State
-
-#: A slipping eyelet sticks once the length beyond it moves against its slip by this x size.
-SLIDE_RTOL = 1e-12
-#: A sticking eyelet slips once its tension ratio leaves the cone by this (relative).
-CONE_RTOL = 1e-11
-#: A rate of sliding below this fraction of the rates of the pieces' lengths is none.
-RATE_RTOL = 1e-9
+from tenstack.statics.return_mapping import finished, settle
+from tenstack.statics.solvers import NEWTON_MAXIT, Solved, State
 
 
 class FrictionControl(ControlMode):
@@ -260,200 +254,4 @@ def at_pose(m: StackModel, ey: Eyelets, st: State, held: np.ndarray, sign: np.nd
     res = newton_friction(m, s, st.a, lam, st.contacts, st.mu, st.active, NEWTON_MAXIT)
     if isinstance(res, Failure):
         raise ValueError(f"no equilibrium with these eyelet states here: {res.message}")
-    return _finished(res, ey, length, winch, u, history)
-
-
-def _finished(st: FrictionState, ey: Eyelets, length: bool, winch: np.ndarray,
-              u: Command, history: tuple[EyeletEvent, ...]) -> FrictionState:
-    """The solved state with its actuator tensions (length control: the winch side of
-    the base eyelet), winch directions, command and history."""
-    lam = st.lam
-    if length:
-        assert st.chain is not None
-        grow = np.exp(winch * ey.mu[:, 0] * st.chain.phi[:, 0])
-        lam = np.where(st.slack, 0.0, np.maximum(st.pieces[:, 0], 0.0) * grow)
-    return replace(st, lam=np.asarray(lam, float), winch=np.asarray(winch, np.int64),
-                   command=np.asarray(u.cables, float).copy(), load=u.load.copy(),
-                   history=history)
-
-
-def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: Command,
-           length: bool, maxit: int, cons: tuple[Constraint, ...] | None = None,
-           mu: FloatArray | None = None) -> Solved:
-    """The equilibrium for ``u`` near a0, the eyelet states consistent (module docstring).
-
-    ``prev`` is the equilibrium the step starts from: its states are the
-    trial, its lengths beyond every eyelet the references of those that stick.
-    """
-    n = m.n
-    start = beyond(prev.ev.rho)
-    held, sign, winch = prev.held.copy(), prev.sign.copy(), prev.winch.copy()
-    lam = prev.pieces.copy()
-    cons = prev.contacts if cons is None else tuple(cons)
-    mus = prev.mu if mu is None else np.asarray(mu, float)
-    active = set(prev.active)
-    fresh = np.zeros(2, bool)
-    if length:
-        dc = u.cables - prev.command
-        winch = np.where(dc < 0, SLIP_IN, np.where(dc > 0, SLIP_OUT, winch))
-    else:
-        again = prev.slack & (u.cables > 0)  # a slack cable pulled again is loaded
-        held[again], sign[again] = False, SLIP_IN
-        fresh = again
-    a = np.asarray(a0, float)
-    seen: set[tuple[object, ...]] = set()
-    by_rate = True
-    bodies = len(m.checks.pairs) > 0
-    for _ in range(4 * ACTIVE_SET_ROUNDS + 4 * n):
-        act = tuple(sorted(active))
-        slack = ~np.isin(np.arange(2), act) if length else u.cables <= 0
-        h = held & ~slack[:, None]
-        refs = start.copy()
-        if length:
-            h[~slack, 0] = True
-            refs[:, 0] = u.cables
-        key = (h.tobytes(), sign.tobytes(), act, frozenset(c.key for c in cons))
-        if key in seen:
-            if not by_rate:
-                return Failure(Reason.DEGENERATE, "eyelet states cycle (a degenerate command)")
-            # stick and slip both contradicted only by the sliding rate: the eyelet is
-            # on the cone without sliding (impending slip), which the slip state is
-            by_rate = False
-            seen.clear()
-        seen.add(key)
-        s = Setting(ey, h, sign, slack, refs, np.zeros(2) if length else u.cables, u.load)
-        res = newton_friction(m, s, a, lam, cons, mus, act, maxit)
-        if isinstance(res, Failure):
-            if length and len(active) < 2 and res.reason is not Reason.ZERO_LENGTH:
-                active |= {0, 1}  # maybe both cables must be taut
-                continue
-            return res
-        assert res.chain is not None
-        a, lam, cons, mus = res.a, res.pieces.copy(), res.contacts, res.mu
-        scale = m.stiffness * m.size + float(np.abs(res.pieces).sum()) + float(
-            np.abs(res.mu).sum())
-        neg = [k for k in range(len(cons)) if mus[k] < -1e-12 * scale]
-        if neg:
-            k = min(neg, key=lambda i: mus[i])
-            cons, mus = cons[:k] + cons[k + 1:], np.delete(mus, k)
-            continue
-        if length:
-            drop = [j for j in act if res.pieces[j, 0] < -1e-12 * scale]
-            add = [j for j in (0, 1) if j not in active
-                   and res.ev.lengths[j] > u.cables[j] + 1e-10 * m.size]
-            if drop or add:
-                if drop:
-                    active.discard(drop[0])
-                else:
-                    active.add(add[0])
-                    lam[add[0], 0] = 0.0
-                continue
-        du = Command(u.cables - prev.command, u.force - prev.load[:2],
-                     u.moment - float(prev.load[2]))
-        change = _inconsistent(res, s, start, length, du if by_rate else None)
-        if change is not None:
-            j, e, state = change
-            if state == 0 and fresh[j]:
-                # a cable loaded from slack had no tension to stick with: it slips the
-                # way it moves
-                state = -int(sign[j, e])
-            held[j, e] = state == 0
-            if state != 0:
-                sign[j, e] = state
-            continue
-        if bodies:
-            grown = _touches(m, prev.a, res)
-            if grown is not None:
-                cons, mus = grown, np.concatenate([mus, np.zeros(len(grown) - len(cons))])
-                continue
-        done = replace(res, held=h, sign=sign.copy())
-        return _finished(done, ey, length, winch, u,
-                         prev.history + _events(m, prev, done, winch, u))
-    return Failure(Reason.DEGENERATE, "no consistent eyelet states")
-
-
-def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool,
-                  du: Command | None) -> tuple[int, int, int] | None:
-    """The first eyelet (base first) whose state the solution contradicts, and its new
-    state (0: stick, or the slip direction), or None.
-
-    A slipping eyelet contradicts its state where the cable moved through it
-    against its slip direction over the step; where the step is too short for
-    the motion to be resolved (below ``SLIDE_RTOL`` x size: the step halving of
-    the continuation locating a reversal at the step's start) the direction is
-    the sign of its rate along the step with the states held (the tangent),
-    unless ``du`` is None.
-    """
-    assert st.chain is not None
-    T, phi, mu = st.pieces, st.chain.phi, s.ey.mu
-    ell = beyond(st.ev.rho)
-    tol_l = SLIDE_RTOL * s.ey.size
-    rate: FloatArray | None = None
-    floor = 0.0
-    for e in range(T.shape[1]):
-        for j in (0, 1):
-            if s.slack[j] or mu[j, e] == 0 or (length and e == 0):
-                continue
-            t_low = s.actuator[j] if e == 0 else T[j, e - 1]
-            if s.held[j, e]:
-                lo, hi = t_low * np.exp(-mu[j, e] * phi[j, e]), t_low * np.exp(mu[j, e] * phi[j, e])
-                tol = CONE_RTOL * (abs(t_low) + abs(T[j, e]))
-                if T[j, e] < lo - tol:
-                    return j, e, SLIP_IN
-                if T[j, e] > hi + tol:
-                    return j, e, SLIP_OUT
-                continue
-            moved = ell[j, e] - start[j, e]
-            if abs(moved) <= tol_l and du is not None:
-                if rate is None:
-                    piece_rates = st.ev.drho * friction_tangent(st, du)
-                    rate = beyond(piece_rates)
-                    floor = float(np.abs(piece_rates).sum()) * RATE_RTOL
-                moved = float(rate[j, e])
-                moved = 0.0 if abs(moved) <= floor else 2.0 * tol_l * float(np.sign(moved))
-            if (s.sign[j, e] == SLIP_IN and moved > tol_l) or \
-                    (s.sign[j, e] == SLIP_OUT and moved < -tol_l):
-                return j, e, 0
-    return None
-
-
-def _touches(m: StackModel, a_ref: FloatArray, st: FrictionState
-             ) -> tuple[Constraint, ...] | None:
-    """Contacts to add where bodies of different segments come closer than c (the
-    touching feature found from the step's start), or None."""
-    tol = ACTIVATE_RTOL * m.size
-    cons = st.contacts
-    P = None
-    if any(isinstance(c, Touch) for c in cons):
-        P = m.bodies.positions(st.a)
-        cons = tuple(Touch(feature_valid(c.feature, P)) if isinstance(c, Touch) else c
-                     for c in st.contacts)
-        if any(x.key != y.key for x, y in zip(cons, st.contacts, strict=True)):
-            return cons
-    if smallest_gap(m.checks, st.a) >= m.clearance - tol:
-        return None
-    if P is None:
-        P = m.bodies.positions(st.a)
-    on = {c.key for c in cons}
-    P_ref = m.bodies.positions(a_ref)
-    new = [t for t in (Touch(f) for f in touching(m.checks, P_ref, P, m.clearance, tol))
-           if t.key not in on]
-    return (*cons, *new) if new else None
-
-
-def _events(m: StackModel, prev: FrictionState, new: FrictionState, winch: np.ndarray,
-            u: Command) -> tuple[EyeletEvent, ...]:
-    """The eyelets whose state differs between ``prev`` and ``new``."""
-    before = eyelet_states(prev)
-    after = eyelet_states(replace(new, winch=np.asarray(winch, np.int64)))
-    names = segment_names(m.n)
-    out = []
-    for j, side in enumerate(("left", "right")):
-        for e in range(m.n):
-            if before[j][e] != after[j][e]:
-                t_low = new.lam[j] if e == 0 else new.pieces[j, e - 1]
-                ratio = float(new.pieces[j, e] / t_low) if t_low != 0 else float("nan")
-                out.append(EyeletEvent(side, e, "base" if e == 0 else f"{names[e - 1]} plate",
-                                       before[j][e], after[j][e], u.values(),
-                                       tuple(float(v) for v in new.a), ratio))
-    return tuple(out)
+    return finished(res, ey, length, winch, u, history)
