@@ -40,6 +40,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "stack": ("stack", "The stack on two cables: equilibria, paths, loads (sec. 6)."),
     "animate": ("visual", "GIF or MP4 of a segment or a stack in motion."),
     "explore": ("visual", "Interactive explorer in the browser (local)."),
+    "fit": ("friction", "Fit model parameters to measurements (eyelet friction)."),
     "export": ("export", "The stack as a model for other tools (MuJoCo MJCF)."),
 }
 

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from tenstack.kinematics.chain import cable_lengths
+from tenstack.model.cables import Cables
 from tenstack.model.stack import Stack
 from tenstack.statics.command import Command
 from tenstack.statics.contacts import (
@@ -27,6 +28,7 @@ from tenstack.statics.contacts import (
 from tenstack.statics.continuation import Tracker, path_from_rest, rest_pose
 from tenstack.statics.control import ControlMode, command_from, control_mode
 from tenstack.statics.failures import Failure
+from tenstack.statics.friction import friction_mode
 from tenstack.statics.model import (
     ALPHA_LIMIT,
     FloatArray,
@@ -63,7 +65,8 @@ def finish(mode: ControlMode, m: StackModel, st: State, u: Command,
         beyond_singularity=tuple(bool(v) for v in np.abs(st.a) > m.alpha_sing),
         feasible=feas.feasible, contacts=contact_reports(m, st.contacts, st.mu, st.a),
         min_clearance=feas.min_clearance, short_springs=short_springs(m, st.ev.rho),
-        constraints=st.contacts, multipliers=tuple(float(v) for v in st.mu))
+        constraints=st.contacts, multipliers=tuple(float(v) for v in st.mu),
+        friction=mode.report(m, st))
 
 
 def short_springs(m: StackModel, rho: FloatArray) -> tuple[tuple[bool, ...], tuple[bool, ...]]:
@@ -88,7 +91,8 @@ def failed(mode: ControlMode, m: StackModel, u: Command, failure: Failure,
 
 def equilibrium(stack: Stack, tensions: ArrayLike | None = None,
                 lengths: ArrayLike | None = None, tip_force: ArrayLike = (0.0, 0.0),
-                tip_moment: float = 0.0, start: ArrayLike | None = None) -> Equilibrium:
+                tip_moment: float = 0.0, start: ArrayLike | None = None,
+                cables: Cables | None = None) -> Equilibrium:
     """The equilibrium of the stack for one command (tension or length control).
 
     Exactly one of ``tensions`` (tau_left, tau_right >= 0) or ``lengths``
@@ -98,8 +102,14 @@ def equilibrium(stack: Stack, tensions: ArrayLike | None = None,
     are listed in ``.snaps``. With ``start`` (joint angles) the equilibrium is
     the local minimum the mechanism settles into when released there (descent,
     then Newton)    (no continuation).
+
+    ``cables`` (:class:`~tenstack.model.cables.Cables`) with friction: the
+    equilibrium reached by loading from rest (the command ramped up
+    monotonically), with its eyelet states and piece tensions in ``.friction``
+    (:mod:`tenstack.statics.friction`); mu = 0 is the frictionless model.
     """
     mode, u = command_from(tensions, lengths, tip_force, tip_moment)
+    mode = friction_mode(mode, stack, cables)
     m = model(stack)
     if start is not None:
         # released at ``start``, the mechanism settles into a local minimum
@@ -278,7 +288,9 @@ def kkt_residual(stack: Stack, eq: Equilibrium) -> float:
     With contacts: max |grad Pi - sum_k mu_k grad g_k| and, for every active
     contact, |g_k| and max(0, -mu_k) (the force pushes, never pulls).
     """
-    _, grad, _ = potential(stack, eq.alphas, eq.tensions, eq.tip_force, eq.tip_moment)
+    # with eyelet friction the cables act by their piece tensions (virtual work)
+    tensions = eq.tensions if eq.friction is None else eq.friction.pieces
+    _, grad, _ = potential(stack, eq.alphas, tensions, eq.tip_force, eq.tip_moment)
     mu = np.asarray(eq.multipliers, dtype=float)
     if eq.constraints:
         ce = evaluate_constraints(model(stack), eq.constraints, joint_angles(model(stack),

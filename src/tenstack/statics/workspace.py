@@ -20,8 +20,10 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from tenstack.model.cables import Cables
 from tenstack.model.stack import Stack
 from tenstack.statics.control import ControlMode, Mode, control_mode
+from tenstack.statics.friction_workspace import loading_workspace
 from tenstack.statics.model import FloatArray, StackModel, evaluate, load_vector, model
 from tenstack.statics.results import Equilibrium, Trajectory, Workspace
 from tenstack.statics.trajectory import trajectory
@@ -31,12 +33,15 @@ def workspace(stack: Stack, mode: Mode = "tension",
               first: ArrayLike = (0.0, 1.0), second: ArrayLike = (0.0, 1.0),
               shape: tuple[int, int] = (100, 100), tip_force: ArrayLike = (0.0, 0.0),
               tip_moment: float = 0.0,
-              callback: Callable[[int, int], None] | None = None) -> Workspace:
+              callback: Callable[[int, int], None] | None = None,
+              cables: Cables | None = None) -> Workspace:
     """Tip positions/orientations at stable equilibria over a command grid.
 
     ``first``/``second``: (low, high) of the left/right command (tensions or
     lengths by ``mode``), sampled on ``shape`` points each; the arrays are
     indexed by those samples whatever order they are driven in (module docstring).
+    ``cables`` with eyelet friction: every grid point reached by loading from
+    rest instead (:mod:`tenstack.statics.friction_workspace`).
     """
     n1, n2 = int(shape[0]), int(shape[1])
     if n1 < 1 or n2 < 1:
@@ -44,6 +49,8 @@ def workspace(stack: Stack, mode: Mode = "tension",
     lo1, hi1 = (float(v) for v in np.asarray(first, float).reshape(2))
     lo2, hi2 = (float(v) for v in np.asarray(second, float).reshape(2))
     g1, g2 = np.linspace(lo1, hi1, n1), np.linspace(lo2, hi2, n2)
+    if cables is not None and not cables.frictionless:
+        return loading_workspace(stack, mode, g1, g2, tip_force, tip_moment, cables, callback)
     m = model(stack)
     control = control_mode(mode)
     o1, o2 = drive_order(control, m, g1), drive_order(control, m, g2)
