@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
+from tenstack.cli.cables import cables_of
 from tenstack.cli.common import (
     Segments,
     SpringFlags,
@@ -59,6 +60,14 @@ def _fmt(v: float | None) -> str:
     return "-" if v is None else (f"{v:.10g}" if math.isfinite(v) else str(v))
 
 
+def _frictionless(design: Design, command: str) -> None:
+    """Refuse eyelet friction: the inverse Newton needs the smooth frictionless map (a
+    map with stick and slip depends on the path's history)."""
+    if not cables_of(design, None, None).frictionless:
+        raise typer.BadParameter(f"stack {command} does not model eyelet friction yet; give "
+                                 "a design whose [cables] friction is 0")
+
+
 def _checked_grid(points: int) -> int:
     if not 2 <= points <= 200:
         raise typer.BadParameter(f"--grid must be a whole number in [2, 200], got {points}")
@@ -101,6 +110,7 @@ def reach_cmd(
     check_numbers("--max-tension", max_tension)
     stack = stack_of(design_, springs_, segments)
     point = (*target, theta) if theta is not None else target
+    _frictionless(design_, "reach")
     res = reach_mod.reach(stack, point, md, tip_force, tip_moment,
                           points=_checked_grid(grid), max_tension=max_tension)
     units = design_units(design_)
@@ -193,6 +203,7 @@ def follow_cmd(
     check_numbers("--tip-moment", tip_moment)
     check_numbers("--max-tension", max_tension)
     stack = stack_of(design_, springs_, segments)
+    _frictionless(design_, "follow")
     points = _read_path(path)
     seeds = reach_mod.reach_grid(stack, md, tip_force, tip_moment, _checked_grid(grid),
                                  max_tension)

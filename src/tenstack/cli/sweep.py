@@ -16,6 +16,7 @@ from tenstack.cli.common import (
     check_runner,
     emit_json,
     progress_bar,
+    require,
     table,
     with_springs,
 )
@@ -57,13 +58,15 @@ def sweep_cmd(
 
     # validate everything before anything is written
     check_runner(scheduler, workers, timeout)
+    require("pyarrow", *(() if scheduler is None and workers is None else
+                         ("dask", "distributed")))
     springs = springs_.applied_to(Springs())
     space = build_space(points, axis or [], link)
     quantities = ("alpha_sing", "total_energy") if energy else ("alpha_sing",)
     spec = SweepSpec(space, chunk_size, quantities, springs)
 
     with progress_bar(quiet) as bar:
-        task = bar.add_task("sweep", total=space.size)
+        task = bar.add_task("sweep", total=space.size, kernels=True)
 
         def progress(done: int, total: int) -> None:
             bar.update(task, completed=done, total=total)

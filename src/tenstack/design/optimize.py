@@ -5,7 +5,10 @@ Objectives (eq. 12 and the abstract's "same workspace, different stability"):
 * ``"alpha_sing"`` -- maximise alpha_sing (eq. 12), the travel of a segment;
 * ``"energy"`` -- minimise the total energy E_t (section 4) among the designs
   whose alpha_sing lies within ``workspace_tol`` of a given ``target``;
-* ``"pareto"`` -- the designs not dominated in (alpha_sing up, E_t down);
+* ``"pareto"`` -- the designs not dominated in (alpha_sing up, E_t down),
+  among those with alpha_sing > 0 (a design singular at home, alpha_sing = 0,
+  has E_t = 0 over an empty range: it would sit on every front while no
+  mechanism can use it);
 * ``"usable_range"`` -- maximise min(alpha_sing, alpha_contact) at a given
   clearance: eq. (12) on the poses a real segment can take (its bodies do not
   pass through each other, :mod:`tenstack.analysis.contact`).
@@ -53,6 +56,10 @@ Objective = Literal["alpha_sing", "energy", "pareto", "usable_range"]
 OBJECTIVES: tuple[str, ...] = ("alpha_sing", "energy", "pareto", "usable_range")
 #: The objectives whose score is an angle (radians) to maximise.
 ANGLE_OBJECTIVES = ("alpha_sing", "usable_range")
+#: The batch kernels' stated error on alpha_sing (rad): a Pareto front compares angles
+#: at this resolution, so a rounding-level excess (pi/2 + 6e-15 beside pi/2) is a tie
+#: decided by E_t, not a point of its own with a jump in E_t.
+ALPHA_RESOLUTION = 1e-9
 
 #: progress(done, total): designs evaluated so far and in all.
 ProgressCallback = Callable[[int, int], None]
@@ -276,16 +283,18 @@ def _threshold(objective: str, best: float, tol: float) -> float:
 
 def _pareto(space: DesignSpace, springs: Springs, chunk_size: int, keep: int,
             progress: ProgressCallback | None, backend: Backend | None = None) -> GridResult:
-    """Non-dominated designs for (alpha_sing max, E_t min), streamed chunk by chunk."""
+    """Non-dominated designs for (alpha_sing max, E_t min), streamed chunk by chunk;
+    degenerate designs (alpha_sing = 0: singular at home) are left out."""
     front_idx = np.empty(0, dtype=np.int64)
     front_a = np.empty(0)
     front_e = np.empty(0)
     done = 0
     for start, stop, _s, a, et in _scored_chunks(space, chunk_size, "pareto", springs, None,
                                                  0.0, backend):
-        idx = np.concatenate([front_idx, np.arange(start, stop, dtype=np.int64)])
-        aa = np.concatenate([front_a, a])
-        ee = np.concatenate([front_e, et])
+        usable = a > 0.0
+        idx = np.concatenate([front_idx, np.arange(start, stop, dtype=np.int64)[usable]])
+        aa = np.concatenate([front_a, a[usable]])
+        ee = np.concatenate([front_e, et[usable]])
         keep_mask = _non_dominated(aa, ee, idx)
         front_idx, front_a, front_e = idx[keep_mask], aa[keep_mask], ee[keep_mask]
         done += stop - start
@@ -298,15 +307,19 @@ def _pareto(space: DesignSpace, springs: Springs, chunk_size: int, keep: int,
     rows["total_energy"] = front_e[:keep]
     ranges = {k: (float(v.min()), float(v.max())) for k, v in rows.items()}
     top = {k: float(v[-1]) for k, v in rows.items()} if front_idx.size else {}
-    return GridResult(bool(front_idx.size), "" if front_idx.size else "empty design space",
+    return GridResult(bool(front_idx.size), "" if front_idx.size else
+                      "no design with alpha_sing > 0 in the space",
                       "pareto", space, done, float(front_a.max()) if front_a.size else math.nan,
                       top, 0.0, int(front_idx.size), ranges, rows,
                       bool(front_idx.size > keep))
 
 
 def _non_dominated(a: FloatArray, e: FloatArray, idx: NDArray[np.int64]) -> NDArray[np.bool_]:
-    """Mask of points no other point beats (a >=, e <=, one strictly); ties: first index."""
-    order = np.lexsort((idx, e, -a))           # alpha desc, then E asc, then grid order
+    """Mask of points no other point beats (a >=, e <=, one strictly); ties: first index.
+    Angles are compared at :data:`ALPHA_RESOLUTION` (rounded to it: the same for every
+    chunking and order of the points)."""
+    key = np.round(a / ALPHA_RESOLUTION)
+    order = np.lexsort((idx, e, -key))         # alpha desc, then E asc, then grid order
     e_sorted = e[order]
     running = np.minimum.accumulate(np.concatenate([[np.inf], e_sorted[:-1]]))
     keep_sorted = e_sorted < running           # strictly better E than every larger alpha

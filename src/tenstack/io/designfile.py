@@ -39,6 +39,7 @@ from typing import Any
 
 from tenstack.io.textfile import read_small_text
 from tenstack.io.units import parse_units
+from tenstack.model.cables import cables_from_table
 from tenstack.model.segment import PARAMETERS, Segment
 from tenstack.model.springs import SPRING_PARAMETERS, Springs
 from tenstack.model.stack import Stack
@@ -78,7 +79,7 @@ _SPRING_KEYS = {*SPRING_PARAMETERS, "law"}
 _CONTACT_KEYS = {"clearance"}
 #: Tables other modules read (validated there); known so that typos are caught.
 #: ``units`` (:mod:`tenstack.io.units`): the file's numbers are in these units.
-EXTRA_TABLES = {"stack", "units"}
+EXTRA_TABLES = {"stack", "cables", "units"}
 
 
 def _number(where: str, key: str, value: Any) -> float:
@@ -145,6 +146,10 @@ def parse_design(data: Mapping[str, Any], source: str = "design") -> Design:
         except ValueError as exc:
             raise DesignFileError(str(exc)) from None
     extra = {k: data[k] for k in sorted(EXTRA_TABLES) if k in data}
+    try:  # [cables]: eyelet friction and the entry direction (tenstack.model.cables)
+        cables_from_table(extra.get("cables"))
+    except ValueError as exc:
+        raise DesignFileError(f"{source}: {exc}") from None
     return Design(segment, springs, extra, clearance)
 
 

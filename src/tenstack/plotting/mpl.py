@@ -35,6 +35,7 @@ from tenstack.plotting import style
 
 if TYPE_CHECKING:
     from tenstack.statics import Trajectory, Workspace
+    from tenstack.statics.hysteresis import HysteresisLoop
 
 FloatArray = NDArray[np.float64]
 
@@ -143,7 +144,7 @@ def energy_curve(ax: Axes, segment: Segment, springs: Springs, samples: int = 80
     ax.plot(x, e, color=style.SEGMENT_COLORS[0], label=label)
     mark_singular_limits(ax, a_s)
     ax.set_xlabel(r"$\alpha$ [rad]")
-    ax.set_ylabel(r"$E$")
+    ax.set_ylabel(rf"$E$ [{style.ENERGY_UNIT_TEX}]")
     return x, e
 
 
@@ -218,6 +219,74 @@ def label_points(ax: Axes, pts: Mapping[str, FloatArray], fan: bool = True) -> N
                     ha="left" if u[0] > 0.3 else ("right" if u[0] < -0.3 else "center"),
                     va="bottom" if u[1] > 0.3 else ("top" if u[1] < -0.3 else "center"),
                     fontsize=style.FONT_SIZE - 2, color=style.SPINE_COLOR)
+
+
+def draw_spring(ax: Axes, p: FloatArray, q: FloatArray, width: float, offset: float = 0.0,
+                color: str = style.SPINE_COLOR, coils: int = 7, alpha: float = 1.0) -> None:
+    """A spring from ``p`` to ``q`` as a zigzag of ``coils`` turns and ``width``,
+    straight for the first and last fifth, drawn ``offset`` to the left of the
+    line p -> q (beside a cable on the same line, so both stay visible)."""
+    p, q = np.asarray(p, dtype=float), np.asarray(q, dtype=float)
+    d = q - p
+    length = float(np.hypot(*d))
+    if length == 0.0:
+        return
+    u = d / length
+    n = np.array([-u[1], u[0]])
+    t = np.concatenate([[0.0, 0.2], np.linspace(0.2, 0.8, 2 * coils + 1)[1:-1], [0.8, 1.0]])
+    side = np.zeros_like(t)
+    side[2:-2] = np.where(np.arange(len(t) - 4) % 2 == 0, 0.5, -0.5) * width
+    xy = p + np.outer(t * length, u) + np.outer(side + offset, n)
+    ax.plot(xy[:, 0], xy[:, 1], color=color, lw=style.THIN * 0.9, alpha=alpha,
+            solid_joinstyle="miter")
+
+
+def scale_bar(ax: Axes, origin: Sequence[float], length: float, label: str) -> None:
+    """A horizontal scale bar of ``length`` (data units) from ``origin``, labelled below."""
+    x, y = float(origin[0]), float(origin[1])
+    ax.plot([x, x + length], [y, y], color=style.SPINE_COLOR, lw=style.LINE_WIDTH,
+            solid_capstyle="butt")
+    for end in (x, x + length):
+        ax.plot([end, end], [y - 0.02 * length, y + 0.02 * length], color=style.SPINE_COLOR,
+                lw=style.THIN)
+    ax.annotate(label, (x + length / 2, y), xytext=(0, -4), textcoords="offset points",
+                ha="center", va="top", fontsize=style.FONT_SIZE - 2, color=style.SPINE_COLOR)
+
+
+def frame_arrows(ax: Axes, origin: Sequence[float], length: float,
+                 names: tuple[str, str] = ("$x_0$", "$y_0$")) -> None:
+    """A right-handed frame's x and y axes as arrows of ``length`` from ``origin``."""
+    o = np.asarray(origin, dtype=float)
+    for k, (vec, name) in enumerate(zip(((1.0, 0.0), (0.0, 1.0)), names, strict=True)):
+        tip = o + length * np.asarray(vec)
+        ax.annotate("", (float(tip[0]), float(tip[1])), (float(o[0]), float(o[1])),
+                    arrowprops={"arrowstyle": "-|>", "color": style.SPINE_COLOR,
+                               "lw": style.THIN, "shrinkA": 0, "shrinkB": 0})
+        ax.annotate(name, (float(tip[0]), float(tip[1])), xytext=(3, 0) if k == 0 else (0, 3),
+                    textcoords="offset points", ha="left" if k == 0 else "center",
+                    va="center" if k == 0 else "bottom", fontsize=style.FONT_SIZE - 2,
+                    color=style.SPINE_COLOR)
+
+
+def pareto_figure(front: Mapping[str, FloatArray]) -> Figure:
+    """The Pareto front of (alpha_sing up, E_t down): each non-dominated design,
+    coloured by its l1 when l1 varies along the front."""
+    a = np.asarray(front["alpha_sing"], dtype=float)
+    e = np.asarray(front["total_energy"], dtype=float)
+    fig, ax = new_figure(style.COLUMN_WIDTH * 1.4, style.COLUMN_WIDTH)
+    with style.use():
+        ax.step(a, e, where="post", color=style.SINGULAR_COLOR, lw=style.THIN, zorder=1)
+        l1 = front.get("l1")
+        if l1 is not None and np.ptp(l1) > 0:
+            sc = ax.scatter(a, e, c=l1, cmap=style.COLORMAP, s=14, zorder=2)
+            fig.colorbar(sc, ax=ax, label="$l_1$")
+        else:
+            ax.scatter(a, e, color=style.SEGMENT_COLORS[0], s=14, zorder=2)
+        ax.set_xlabel(r"$\alpha_{sing}$ [rad]")
+        ax.set_ylabel(f"$E_t$ [{style.ENERGY_UNIT_TEX} rad]")
+        ax.set_title(f"Pareto front: {a.size} designs", fontsize=style.FONT_SIZE)
+        fig.tight_layout()
+    return fig
 
 
 def axes_off(ax: Axes) -> None:
@@ -348,4 +417,44 @@ def workspace_figure(stack: Stack, ws: Workspace) -> Figure:
         ax.set_title("tip orientation over the commands")
         ax.grid(False)
         fig.tight_layout()
+    return fig
+
+
+def hysteresis_figure(loop: HysteresisLoop) -> Figure:
+    """The hysteresis loop of a command cycle (:func:`tenstack.statics.hysteresis.hysteresis`):
+    tip angle and tip position against the command, loading solid, unloading dashed."""
+    fig, axes = new_figure(style.PAGE_WIDTH, style.PAGE_WIDTH * 0.36, ncols=2)
+    label = "tension" if loop.mode == "tension" else "commanded length"
+    turn = np.arange(len(loop.loading)) == int(loop.loading.sum()) - 1
+    up, down = loop.loading, ~loop.loading | turn  # the turning point on both branches
+    with style.use():
+        for ax, y, name in ((axes[0], loop.tip[:, 2], r"tip angle $\theta$ [rad]"),
+                            (axes[1], loop.tip[:, 0], "tip x")):
+            ax.plot(loop.commands[up], y[up], color=style.CABLE_COLORS[0], label="loading")
+            ax.plot(loop.commands[down], y[down], color=style.CABLE_COLORS[1], ls="--",
+                    label="unloading")
+            ax.set_xlabel(f"{loop.cable} cable {label}")
+            ax.set_ylabel(name)
+        axes[0].set_title(f"width {loop.width_angle:.4g} rad, dissipated "
+                          f"{loop.total_dissipated:.4g}")
+        axes[1].set_title(f"tip position (width {loop.width_position:.4g})")
+        axes[0].legend(frameon=False, loc="best")
+    return fig
+
+
+def friction_fit_figure(tensions: FloatArray, columns: Sequence[str], measured: FloatArray,
+                        predicted: FloatArray, mu: float) -> Figure:
+    """Measured bends (points) and the fitted model (lines) against the larger tension."""
+    fig, ax = new_figure(style.PAGE_WIDTH * 0.5, style.PAGE_WIDTH * 0.36)
+    t = tensions.max(axis=1)
+    order = np.argsort(t, kind="stable")
+    with style.use():
+        for c, name in enumerate(columns):
+            color = style.segment_color(c)
+            ax.plot(t, measured[:, c], "o", ms=3, color=color, label=f"{name} measured")
+            ax.plot(t[order], predicted[order, c], color=color, lw=style.THIN,
+                    label=f"model, mu = {mu:.4g}")
+        ax.set_xlabel("actuator tension")
+        ax.set_ylabel("bend [rad]")
+        ax.legend(frameon=False, loc="best")
     return fig

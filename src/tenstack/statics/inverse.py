@@ -65,7 +65,11 @@ class Outcome:
 
 @dataclass(frozen=True)
 class Problem:
-    """The stack, how its cables are driven and its tip load: what every forward map shares."""
+    """The stack, how its cables are driven and its tip load: what every forward map shares.
+
+    Frictionless eyelets: with friction the forward map depends on the stick/slip
+    history and is not smooth, which this Newton does not handle (not yet).
+    """
 
     stack: Stack
     mode: Mode
@@ -93,8 +97,9 @@ class FromRest:
 
     def __call__(self, u: FloatArray) -> Outcome:
         p = self.problem
-        cables = {"tensions" if p.mode == "tension" else "lengths": tuple(map(float, u))}
-        eq = equilibrium(p.stack, **cables, tip_force=p.tip_force, tip_moment=p.tip_moment)
+        v = tuple(float(x) for x in u)
+        tensions, lengths = (v, None) if p.mode == "tension" else (None, v)
+        eq = equilibrium(p.stack, tensions, lengths, p.tip_force, p.tip_moment)
         if not eq.success:
             return Outcome(None, (), eq.reason)
         return Outcome(eq)
