@@ -135,7 +135,7 @@ def reach_cmd(
     typer.echo(("reached: " if res.reached else "not reached: ") + res.reason)
     if res.best is not None:
         flag = "--tensions" if md == "tension" else "--lengths"
-        typer.echo(f"check: tenstack stack equilibrium {flag} "
+        typer.echo(f"check: tenstack stack equilibrium (the same design options) {flag} "
                    + " ".join(f"{v:.17g}" for v in res.best.commands))
 
 
