@@ -152,7 +152,7 @@ def test_load_compliance_and_critical_load(capsys):
     assert np.allclose(c, c.T) and np.all(np.linalg.eigvalsh(c) > 0)
     stack = Stack.regular(Segment(0.2, 1, 0.2, 1, 0.8), 3)
     crit = statics.critical_load(stack, tensions=(0.3, 0.0), direction=(0, -1, 0))
-    assert d["critical_load"] == pytest.approx(crit.load, rel=1e-9)
+    assert d["critical_load"] == crit.load  # the same call: the same bits (JSON keeps them)
 
 
 def test_design_file_stack_table(tmp_path, capsys):

@@ -57,9 +57,9 @@ def test_energy_derivatives_match_finite_differences(d, springs, alpha):
 
 
 def _reference_total(seg, springs, a):
-    mpmath.mp.dps = 30
     f = lambda x: mpmath.mpf(float(energy(seg, springs, float(x))))  # noqa: E731
-    return float(mpmath.quad(f, [-a, 0, a], method="tanh-sinh"))
+    with mpmath.workdps(30):
+        return float(mpmath.quad(f, [-a, 0, a], method="tanh-sinh"))
 
 
 @given(designs(), springs_st)
@@ -218,10 +218,10 @@ def test_tension_only_total_energy_matches_quadrature_split_at_the_kinks(d, spri
     if a == 0:
         assert total_energy(seg, springs, a) == 0
         return
-    mpmath.mp.dps = 30
     f = lambda x: mpmath.mpf(float(_slack_reference(seg, springs, float(x))))  # noqa: E731
     points = sorted({-a, 0.0, a, *_kinks(seg, springs.l0(seg), a)})
-    ref = float(mpmath.quad(f, points, method="tanh-sinh"))
+    with mpmath.workdps(30):
+        ref = float(mpmath.quad(f, points, method="tanh-sinh"))
     assert total_energy(seg, springs, a) == pytest.approx(ref, rel=1e-9, abs=1e-12)
 
 

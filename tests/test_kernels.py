@@ -167,25 +167,29 @@ def test_gauss_rule_has_its_exactness_degree():
     assert kernels.G10_NODES.size == 10
 
 
-def mp_total_energy(d, a, k1=1.0, k2=1.0, ratio=0.4):
+def mp_total_energy(d, a, k1=1.0, k2=1.0, ratio=0.4, free_length=None):
     """E_t by mpmath's tanh-sinh quadrature of eq. (11), from the points (eqs. 2-6):
-    independent of the kernel's half-angle substitution."""
-    mpmath.mp.dps = 20
-    h1, h2, h3, l1, l2 = (mpmath.mpf(float(x)) for x in d)
-    l0 = mpmath.mpf(ratio) * mpmath.sqrt((l1 - l2) ** 2 + (h1 + h2 + h3) ** 2)
+    independent of the kernel's half-angle substitution and of the closed
+    form of int rho^2 the kernel and the library share."""
+    with mpmath.workdps(20):
+        h1, h2, h3, l1, l2 = (mpmath.mpf(float(x)) for x in d)
+        if free_length is None:
+            l0 = mpmath.mpf(ratio) * mpmath.sqrt((l1 - l2) ** 2 + (h1 + h2 + h3) ** 2)
+        else:
+            l0 = mpmath.mpf(free_length)
 
-    def rho(al, sign):
-        al = sign * al
-        xd = -h2 * mpmath.sin(al) - h3 * mpmath.sin(2 * al)
-        yd = h1 + h2 * mpmath.cos(al) + h3 * mpmath.cos(2 * al)
-        return mpmath.sqrt((xd - l2 * mpmath.cos(2 * al) + l1) ** 2
-                           + (yd - l2 * mpmath.sin(2 * al)) ** 2)
+        def rho(al, sign):
+            al = sign * al
+            xd = -h2 * mpmath.sin(al) - h3 * mpmath.sin(2 * al)
+            yd = h1 + h2 * mpmath.cos(al) + h3 * mpmath.cos(2 * al)
+            return mpmath.sqrt((xd - l2 * mpmath.cos(2 * al) + l1) ** 2
+                               + (yd - l2 * mpmath.sin(2 * al)) ** 2)
 
-    def e(al):
-        return (k1 * (rho(al, 1) - l0) ** 2 + k2 * (rho(al, -1) - l0) ** 2) / 2
+        def e(al):
+            return (k1 * (rho(al, 1) - l0) ** 2 + k2 * (rho(al, -1) - l0) ** 2) / 2
 
-    am = mpmath.mpf(float(a))
-    return float(mpmath.quad(e, [-am, 0, am], method="tanh-sinh"))
+        am = mpmath.mpf(float(a))
+        return float(mpmath.quad(e, [-am, 0, am], method="tanh-sinh"))
 
 
 def kink_designs():
@@ -221,7 +225,7 @@ def test_total_energy_kernel_matches_mpmath(which):
         assert g == pytest.approx(ref, rel=1e-10, abs=1e-300), (row, ai)
 
 
-def test_total_energy_kernel_matches_the_library_and_its_options():
+def test_total_energy_kernel_matches_mpmath_and_the_library_with_its_options():
     d = paper_designs(40, 47)
     a = alpha_sing(*d.T)
     springs = [energy.Springs(), energy.Springs(2.0, 0.5, free_length_ratio=0.7),
@@ -230,9 +234,14 @@ def test_total_energy_kernel_matches_the_library_and_its_options():
         got = kernels.total_energy(*d.T, alpha_sing=a, k1=s.k1, k2=s.k2,
                                    free_length_ratio=s.free_length_ratio,
                                    free_length=s.free_length)
-        for row, ai, g in zip(d, a, got, strict=True):
-            ref = energy.total_energy(Segment(*row), s, float(ai))
-            assert g == pytest.approx(ref, rel=1e-10)
+        for i, (row, ai, g) in enumerate(zip(d, a, got, strict=True)):
+            lib = energy.total_energy(Segment(*row), s, float(ai))
+            assert g == pytest.approx(lib, rel=1e-10)
+            if i % 4 == 0:  # the truth, by quadrature of eq. (11) itself
+                ref = mp_total_energy(row, ai, s.k1, s.k2, s.free_length_ratio,
+                                      s.free_length)
+                assert g == pytest.approx(ref, rel=1e-10) and lib == pytest.approx(ref,
+                                                                                   rel=1e-10)
     # alpha_sing computed by the kernel when not given; zero travel has zero energy
     assert np.array_equal(kernels.total_energy(*d.T), kernels.total_energy(*d.T, alpha_sing=a))
     assert kernels.total_energy(0.0, 0.0, 0.0, 1.0, 2.0)[()] == 0.0
@@ -302,12 +311,15 @@ def test_alpha_sing_kernel_against_certified_on_hypothesis_designs(d):
 
 
 @given(designs())
-def test_total_energy_kernel_against_the_library_on_hypothesis_designs(d):
+def test_total_energy_kernel_against_mpmath_on_hypothesis_designs(d):
     seg = Segment(*d)
     a = singularities(seg).alpha_sing
-    ref = energy.total_energy(seg, energy.Springs(), a)
+    ref = mp_total_energy(d, a)
     got = float(kernels.total_energy(*d, alpha_sing=a)[()])
-    assert got == pytest.approx(ref, rel=1e-9, abs=1e-12 * max(sum(d), 1e-300) ** 2)
+    lib = energy.total_energy(seg, energy.Springs(), a)
+    tol = 1e-12 * max(sum(d), 1e-300) ** 2
+    assert got == pytest.approx(ref, rel=1e-9, abs=tol)
+    assert lib == pytest.approx(ref, rel=1e-9, abs=tol)
 
 
 # ------------------------------------------------------------------ shared pieces

@@ -111,16 +111,20 @@ def test_loop2_is_minus_loop1_and_alpha_sing_at_most_half_pi(d):
 @given(designs())
 def test_eq9_vanishes_at_singular_angles(d):
     s = singularities(Segment(*d))
-    mpmath.mp.dps = 40
-    k0, a1, b1, a2, b2 = (mpmath.mpf(v) for v in singularity_coefficients(*map(mpmath.mpf, d)))
-    def g(x):
-        return (k0 + a1 * mpmath.cos(x) + b1 * mpmath.sin(x) + a2 * mpmath.cos(2 * x)
-                + b2 * mpmath.sin(2 * x))
+    with mpmath.workdps(40):
+        k0, a1, b1, a2, b2 = (mpmath.mpf(v)
+                              for v in singularity_coefficients(*map(mpmath.mpf, d)))
 
-    for x, (lo, hi), m in zip(s.loop1, s.loop1_intervals, s.loop1_multiplicity, strict=True):
-        assert abs(g(mpmath.mpf(x))) <= 1e-12 * sum(d) ** 2
-        if m % 2 == 1 and lo < hi and hi < math.pi:  # odd root: sign change across the interval
-            assert g(mpmath.mpf(lo)) * g(mpmath.mpf(hi)) <= 0
+        def g(x):
+            x = mpmath.mpf(x)
+            return (k0 + a1 * mpmath.cos(x) + b1 * mpmath.sin(x) + a2 * mpmath.cos(2 * x)
+                    + b2 * mpmath.sin(2 * x))
+
+        for x, (lo, hi), m in zip(s.loop1, s.loop1_intervals, s.loop1_multiplicity,
+                                  strict=True):
+            assert abs(g(x)) <= 1e-12 * sum(d) ** 2
+            if m % 2 == 1 and lo < hi and hi < math.pi:  # odd root: a sign change across it
+                assert g(lo) * g(hi) <= 0
 
 
 def _check_fast(designs_array: np.ndarray) -> float:

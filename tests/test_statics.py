@@ -143,14 +143,14 @@ def test_length_control_tensions_equal_tension_control(tensions, load):
 def test_every_reported_equilibrium_is_stationary(springs, t1, t2, fx, fy):
     stack = Stack.regular(GOOD, 3, springs)
     eq = statics.equilibrium(stack, tensions=(t1, t2), tip_force=(0.3 * fx, 0.3 * fy))
-    if eq.success:
-        assert statics.kkt_residual(stack, eq) <= 1e-9
-        assert eq.stable
+    assert eq.success, eq.reason
+    assert statics.kkt_residual(stack, eq) <= 1e-9
+    assert eq.stable
     el = statics.equilibrium(stack, lengths=cable_lengths(stack, [0.3 * fx, 0.2, -0.1 * fy]))
-    if el.success:
-        assert statics.kkt_residual(stack, el) <= 1e-9
-        assert np.all(el.tensions >= 0)
-        assert np.all(cable_lengths(stack, el.alphas) <= el.commanded + 1e-12)
+    assert el.success, el.reason
+    assert statics.kkt_residual(stack, el) <= 1e-9
+    assert np.all(el.tensions >= 0)
+    assert np.all(cable_lengths(stack, el.alphas) <= el.commanded + 1e-12)
 
 
 def test_all_equilibria_are_stationary_with_their_stability():
