@@ -114,3 +114,24 @@ def test_a_coarse_grid_is_rescued_by_the_refinement():
         x = a * np.arange(1, 4) / 4
         assert np.all(energy(seg, springs, x, order=1) > 0)
         assert rises_to_singularity(seg, springs, a, samples=3) == want
+
+
+def test_a_fall_into_the_singular_pose_after_the_last_sample_is_found():
+    # At +alpha_sing only cable 1's rho^2 is stationary: E' there is spring 2's
+    # term, negative for this free length, so E falls over the last ~2e-4 of
+    # the travel -- after the last of the 512 samples (at 1 - 1/513 = 0.998).
+    d = (R(65, 100), R(192, 100), R(96, 100), R(127, 100), R(129, 100))
+    ratio = R(18706, 100000)
+    seg = Segment(*map(float, d))
+    springs = Springs(1, 1, float(ratio))
+    a = singularities(seg).alpha_sing
+    home = sp.sqrt((d[3] - d[4]) ** 2 + (d[0] + d[1] + d[2]) ** 2)
+    l0 = ratio * home
+    near_end = R(a) * (1 - R(1, 10**4))
+    assert _mp_energy(d, 1, 1, l0, R(a)) < _mp_energy(d, 1, 1, l0, near_end)
+    assert _mp_energy(d, 1, 1, l0, R(a) * 512 / 513) < _mp_energy(d, 1, 1, l0, near_end)
+    x = a * np.arange(1, 513) / 513
+    assert np.all(energy(seg, springs, x, order=1) > 0)  # the grid sees a rise only
+    assert not rises_to_singularity(seg, springs, a)
+    # a little more free length and E'(alpha_sing) > 0: it rises all the way
+    assert rises_to_singularity(seg, Springs(1, 1, 0.19), a)

@@ -244,25 +244,29 @@ def rises_to_singularity(segment: Segment, springs: Springs, alpha_sing: float,
 
     Checks sign(alpha) E'(alpha) > 0 on a dense grid of each half-interval,
     then refines the smallest value of E'(alpha)/alpha with a bounded local
-    minimisation, so a dip narrower than the grid is still found near its
-    sampled neighbourhood. Not a proof; the tests compare it with brute force.
+    minimisation, around the smallest sample and in the last cell up to
+    alpha_sing, so a dip narrower than the grid is still found near its
+    sampled neighbourhood or at the singular end. Not a proof; the tests
+    compare it with brute force.
     """
     if alpha_sing <= 0:
         return False
     from scipy import optimize
 
     for sign in (1.0, -1.0):
-        # Open interval: at the singular end E' vanishes (d rho^2/d alpha = 0 there)
-        # or is undefined (a cable of length 0), and strict rise on [0, a] only
-        # needs E' > 0 inside.
+        # Open interval: at the singular end one cable's term of E' vanishes
+        # (its d rho^2/d alpha = 0) or is undefined (a cable of length 0), and
+        # strict rise on [0, a] only needs E' > 0 inside.
         x = sign * alpha_sing * (np.arange(1, samples + 1) / (samples + 1))
         slope = sign * energy(segment, springs, x, order=1) / np.abs(x)
         if not np.all(slope > 0):
             return False
-        i = int(np.argmin(slope))
-        lo = abs(x[max(i - 1, 0)]) if i > 0 else 0.0
-        hi = abs(x[min(i + 1, samples - 1)])
-        if hi > lo:
+        # the smallest sample's neighbourhood, and the last cell up to alpha_sing:
+        # there only one cable's rho^2 is stationary, so E' may turn negative
+        # just before the end (E falls into the singular pose), after the grid
+        for i in sorted({int(np.argmin(slope)), samples - 1}):
+            lo = abs(x[i - 1]) if i > 0 else 0.0
+            hi = abs(x[i + 1]) if i + 1 < samples else alpha_sing
             res = optimize.minimize_scalar(
                 lambda u, s=sign: float(s * energy(segment, springs, s * u, order=1)) / u,
                 bounds=(max(lo, 1e-300), hi), method="bounded",
