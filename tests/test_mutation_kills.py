@@ -120,3 +120,151 @@ def test_direct_kinematics_boundaries():
     with pytest.raises(ValueError, match="too small"):
         Segment(1, 1, 1, 1, 1).direct(5e-14)
     assert Segment(1, 1, 1, 1, 1).direct(10.0 + 1e-9) == []  # beyond the sum of the lengths
+
+
+# ------------------------------------------------------------------ energy (section 4)
+
+def test_energy_order_message_and_the_free_length_argument():
+    from tenstack.analysis.energy import energy
+    from tenstack.model.springs import Springs
+
+    seg = Segment(0.3, 1.2, 0.5, 1.0, 0.7)
+    with pytest.raises(ValueError) as e:
+        energy(seg, Springs(), 0.1, order=3)
+    assert str(e.value) == "order must be 0, 1 or 2"
+    x = np.array([-0.4, 0.1, 0.5])
+    for order in (0, 1, 2):  # l0 given overrides the springs' own
+        assert np.array_equal(energy(seg, Springs(), x, order, l0=0.3),
+                              energy(seg, Springs(free_length=0.3), x, order))
+
+
+def test_energy_is_silent_where_a_cable_has_no_length():
+    import warnings
+
+    from tenstack.analysis.energy import energy
+    from tenstack.model.springs import Springs
+
+    # h = 0, l1 = l2: rho1 = rho2 = 0 at home, so l0 / rho divides by 0 (and 0 x inf)
+    seg, springs = Segment(0.0, 0.0, 0.0, 1.0, 1.0), Springs(free_length=0.3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for order in (1, 2):
+            assert not np.isfinite(energy(seg, springs, 0.0, order))
+
+
+def test_tension_only_counts_a_spring_at_its_free_length_as_slack():
+    from tenstack.analysis.energy import energy
+    from tenstack.model.springs import Springs
+
+    seg, x0 = Segment(0.3, 1.2, 0.5, 1.0, 0.7), 0.2
+    l0 = float(seg.rho(x0, 1))  # spring 1 exactly at its free length at x0
+    assert float(seg.rho(x0, 2)) != l0
+    both = Springs(1.5, 2.0, free_length=l0, law="tension-only")
+    only2 = Springs(0.0, 2.0, free_length=l0, law="tension-only")
+    for order in (0, 1, 2):  # E'' jumps at the kink: the slack side's value
+        assert float(energy(seg, both, x0, order)) == float(energy(seg, only2, x0, order))
+
+
+def test_energy_report_defaults_and_both_ends():
+    from tenstack.analysis.energy import energy_report
+    from tenstack.model.springs import Springs
+
+    seg = Segment(0.2, 1.0, 0.2, 1.0, 0.8)
+    assert energy_report(seg) == energy_report(seg, Springs())
+    r = energy_report(Segment(0, 1, 0, 1, 1), Springs(1, 1))
+    assert r.E_sing_minus == pytest.approx(1.36, abs=1e-14) and r.E_sing_minus == r.E_sing
+    r = energy_report(seg, Springs(1, 2))
+    assert r.E_sing_minus == pytest.approx(
+        0.5 * (1 * (float(seg.rho(-r.alpha_sing, 1)) - r.free_length) ** 2
+               + 2 * (float(seg.rho(-r.alpha_sing, 2)) - r.free_length) ** 2), rel=1e-14)
+
+
+def test_home_is_an_equilibrium_to_rounding_of_the_scale():
+    from tenstack.analysis.energy import energy_report
+    from tenstack.model.springs import Springs
+
+    seg = Segment(1.0, 1.0, 1.0, 1.0, 0.5)  # size 4.5: rounding of E'(0) ~ 1e-12 k size^2
+    assert energy_report(seg, Springs(1.0, 1.0 + 1e-13)).home_is_equilibrium
+    assert not energy_report(seg, Springs(1.0, 1.0 + 1e-9)).home_is_equilibrium
+
+
+def test_home_stability_of_slack_springs_with_no_slope_at_home():
+    from tenstack.analysis.energy import home_stability
+    from tenstack.model.springs import Springs
+
+    ten = Springs(1.0, 2.0, free_length_ratio=1.0, law="tension-only")
+    # h = 0: rho1'(0) = rho2'(0) = 0, no side where a spring lengthens
+    seg = Segment(0.0, 0.0, 0.0, 1.0, 2.0)
+    assert seg.drho(0.0, 1) == 0.0 == seg.drho(0.0, 2)
+    assert home_stability(seg, ten) == ("neutral", 0.0)
+    # E''(0+-) = sum k rho'^2 scales with the square of the size, whatever rho' is
+    seg = Segment(1.0, 1.0, 1.0, 1.0, 0.5)
+    home, d2 = home_stability(seg, ten)
+    small_home, small_d2 = home_stability(seg.scaled(0.1), ten)
+    assert home == small_home == "stable" and abs(seg.scaled(0.1).drho(0.0, 1)) < 1
+    assert small_d2 == pytest.approx(0.01 * d2, rel=1e-12)
+
+
+def test_no_travel_does_not_rise_and_unequal_springs_fall_on_one_side():
+    import warnings
+
+    from tenstack.analysis.energy import energy, rises_to_singularity
+    from tenstack.analysis.singularity import singularities
+    from tenstack.model.springs import Springs
+
+    seg = Segment(0, 1, 0, 1, 1)  # the paper's stable example: rises for k1 = k2
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no 0/0 on an empty travel
+        assert not rises_to_singularity(seg, Springs(), 0.0)
+        assert not rises_to_singularity(seg, Springs(), -0.1)
+    a = singularities(seg).alpha_sing
+    assert rises_to_singularity(seg, Springs(1, 1), a)
+    rising_sides = set()
+    for k1, k2 in ((1.0, 1.3), (1.3, 1.0)):
+        springs = Springs(k1, k2)
+        # E'(0) != 0: E falls from home on one side, whatever the other does
+        assert not rises_to_singularity(seg, springs, a)
+        x = np.linspace(0, a, 4001)[1:-1]
+        for sign in (1.0, -1.0):
+            if np.all(sign * energy(seg, springs, sign * x, order=1) > 0):
+                rising_sides.add(sign)
+    assert rising_sides == {1.0, -1.0}  # each side rises for one of the two
+
+
+def test_slack_of_no_travel_and_its_limit():
+    from tenstack.analysis.energy import Slack, slack
+    from tenstack.model.springs import Springs
+
+    seg = Segment(0, 1, 0, 1, 1)
+    assert slack(seg, Springs(), 0.0) == Slack(0.0, (), ())
+    assert slack(seg, Springs(), -1.0) == Slack(-1.0, (), ())
+    assert slack(seg, Springs(), 0.3).limit == 0.3
+
+
+# ------------------------------------------------------------------ singularity (section 3)
+
+def test_closed_form_alpha_needs_both_h1_and_h3_zero():
+    from tenstack.analysis.singularity import closed_form_alpha
+
+    assert closed_form_alpha(0.0, 1.0, 0.5, 1.0, 1.0) is None
+    assert closed_form_alpha(0.5, 1.0, 0.0, 1.0, 1.0) is None
+    assert closed_form_alpha(0.0, 1.0, 0.0, 1.0, 1.0) == pytest.approx(math.pi / 6, abs=1e-15)
+
+
+def test_exact_singularities_of_loop_2_a_root_at_pi_and_a_degenerate_eq9():
+    from types import SimpleNamespace
+
+    from tenstack.analysis.singularity import exact_singularities, singularities
+    from tenstack.roots import certified
+
+    seg = Segment(0.3, 1.2, 0.5, 1.0, 0.7)
+    got = [a.value for a in exact_singularities(seg, loop=2)]
+    assert got == pytest.approx(list(singularities(seg).loop2), abs=1e-12)
+    assert got != pytest.approx([a.value for a in exact_singularities(seg)], abs=1e-3)
+    # c4 = D - B = 0: the quartic drops a degree, a simple root at pi
+    seg = Segment(0.5, 2 * (0.5 * 1 + 0.5 * 0.5) / 1.5, 0.5, 1.0, 0.5)
+    last = exact_singularities(seg)[-1]
+    assert last.value == math.pi and last.multiplicity == 1
+    with pytest.raises(certified.DegenerateError) as e:
+        exact_singularities(SimpleNamespace(params=(0, 0, 0, 0, 1)))  # l1 = 0: not a Segment
+    assert str(e.value) == "eq. (9) vanishes identically"
