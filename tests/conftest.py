@@ -8,7 +8,8 @@
   whatever is installed, exactly as the tests themselves do;
 * mpmath's working precision is restored after every test (a test that sets
   ``mpmath.mp.dps`` must not change the next one's; use ``mpmath.workdps``);
-* ``HYPOTHESIS_PROFILE=fuzz`` runs the command-line fuzz test at length.
+* ``HYPOTHESIS_PROFILE=fuzz`` runs the command-line fuzz test at length;
+  ``mutation`` (set by ``tools/mutation.sh``) runs 12 examples per property.
 """
 
 import atexit
@@ -19,7 +20,7 @@ import time
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, settings
+from hypothesis import HealthCheck, Phase, settings
 
 _SRC = str(Path(__file__).resolve().parents[1] / "src")
 #: when this session's cache folder was made (its own mtime moves as files arrive)
@@ -38,6 +39,11 @@ settings.register_profile(
     "fuzz", derandomize=False, deadline=None, max_examples=2000,
     suppress_health_check=[HealthCheck.too_slow],
 )
+# tools/mutation.sh: each mutant reruns the tests, so fewer examples (a lower
+# bound on what the full profile kills) and no shrinking (a failure is a kill:
+# shrinking it only runs into mutmut's time limit)
+settings.register_profile("mutation", parent=settings.get_profile("tenstack"), max_examples=12,
+                          phases=(Phase.explicit, Phase.reuse, Phase.generate))
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "tenstack"))
 
 #: The numba cache of this session (tests/test_numba_cache.py checks it is filled).

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import functools
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -134,4 +135,9 @@ def test_a_fall_into_the_singular_pose_after_the_last_sample_is_found():
     assert np.all(energy(seg, springs, x, order=1) > 0)  # the grid sees a rise only
     assert not rises_to_singularity(seg, springs, a)
     # a little more free length and E'(alpha_sing) > 0: it rises all the way
-    assert rises_to_singularity(seg, Springs(1, 1, 0.19), a)
+    # (and falls just past alpha_sing, where the travel has ended); silently
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert rises_to_singularity(seg, Springs(1, 1, 0.18743), a)
+    assert _mp_energy(d, 1, 1, R(18743, 100000) * home, R(a)) > _mp_energy(
+        d, 1, 1, R(18743, 100000) * home, near_end)

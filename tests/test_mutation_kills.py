@@ -268,3 +268,42 @@ def test_exact_singularities_of_loop_2_a_root_at_pi_and_a_degenerate_eq9():
     with pytest.raises(certified.DegenerateError) as e:
         exact_singularities(SimpleNamespace(params=(0, 0, 0, 0, 1)))  # l1 = 0: not a Segment
     assert str(e.value) == "eq. (9) vanishes identically"
+
+
+def test_slack_merges_the_pieces_either_side_of_a_tangency():
+    from tenstack.analysis.energy import slack
+    from tenstack.analysis.singularity import singularities
+    from tenstack.model.springs import Springs
+
+    seg = Segment(0.3, 1.2, 0.5, 1.0, 0.7)
+    top = singularities(seg).loop1[0]  # rho1 is largest here (a critical point)
+    springs = Springs(free_length=float(seg.rho(top, 1)))
+    x = np.linspace(-1.42, 1.42, 20001)
+    assert np.all(seg.rho(x, 1) <= springs.l0(seg) * (1 + 1e-15))
+    # rho1 touches l0 at the top and stays below: one slack interval, not three
+    assert slack(seg, springs, 1.42).spring1 == ((-1.42, 1.42),)
+
+
+def test_total_energy_takes_its_travel_and_scales_with_the_square_of_the_size():
+    import mpmath
+
+    from tenstack.analysis.energy import energy, total_energy
+    from tenstack.analysis.singularity import singularities
+    from tenstack.model.springs import Springs
+
+    seg, springs = Segment(0.3, 1.2, 0.5, 1.0, 0.7), Springs(1.0, 2.0)
+    a = singularities(seg).alpha_sing
+    assert total_energy(seg, springs) == total_energy(seg, springs, a)
+    f = lambda x: mpmath.mpf(float(energy(seg, springs, float(x))))  # noqa: E731
+    with mpmath.workdps(30):
+        ref = float(mpmath.quad(f, [-0.3, 0, 0.3]))
+    assert total_energy(seg, springs, 0.3) == pytest.approx(ref, rel=1e-12)
+    for law in ("linear", "tension-only"):
+        assert total_energy(seg, springs.replaced(law=law), 0.0) == 0.0
+    # E scales as k size^2, alpha not at all; the paper's example has a kink
+    # (rho1 = 0) at alpha_sing, where the quadrature must work to its tolerance
+    for seg in (Segment(0, 1, 0, 1, 1), Segment(0.3, 1.2, 0.5, 1.0, 0.7)):
+        base = total_energy(seg, Springs())
+        for s in (1e-4, 1e4):
+            assert total_energy(seg.scaled(s), Springs()) == pytest.approx(s * s * base,
+                                                                           rel=1e-12)
