@@ -307,3 +307,31 @@ def test_total_energy_takes_its_travel_and_scales_with_the_square_of_the_size():
         for s in (1e-4, 1e4):
             assert total_energy(seg.scaled(s), Springs()) == pytest.approx(s * s * base,
                                                                            rel=1e-12)
+
+
+def test_alpha_sing_interval_of_a_root_at_home_and_loop_2_in_full():
+    from tenstack.analysis.singularity import singularities
+
+    # h = 0: eq. (9) vanishes at alpha = 0, isolated in an interval around 0
+    s = singularities(Segment(0.0, 0.0, 0.0, 1.0, 2.0))
+    lo, hi = s.alpha_sing_interval
+    assert s.alpha_sing == 0.0 and lo == 0.0 <= hi <= 1e-300
+    s = singularities(Segment(0.3, 1.2, 0.5, 1.0, 0.7))
+    lo, hi = s.alpha_sing_interval
+    assert 0 < lo <= s.alpha_sing <= hi
+    mirrored = sorted(((-u, -w) for w, u in s.loop1_intervals), key=lambda b: b[0])
+    assert list(s.loop2_intervals) == mirrored
+    assert s.loop2_multiplicity == s.loop1_multiplicity[::-1] == (1, 1, 1, 1)
+
+
+def test_total_energy_with_a_free_length_of_one():
+    import mpmath
+
+    from tenstack.analysis.energy import energy, total_energy
+    from tenstack.model.springs import Springs
+
+    seg, springs = Segment(0.3, 1.2, 0.5, 1.0, 0.7), Springs(2.0, 3.0, free_length=1.0)
+    f = lambda x: mpmath.mpf(float(energy(seg, springs, float(x))))  # noqa: E731
+    with mpmath.workdps(30):
+        ref = float(mpmath.quad(f, [-0.4, 0, 0.4]))
+    assert total_energy(seg, springs, 0.4) == pytest.approx(ref, rel=1e-12)
