@@ -335,3 +335,18 @@ def test_total_energy_with_a_free_length_of_one():
     with mpmath.workdps(30):
         ref = float(mpmath.quad(f, [-0.4, 0, 0.4]))
     assert total_energy(seg, springs, 0.4) == pytest.approx(ref, rel=1e-12)
+
+
+def test_energy_results_to_dict_at_the_json_boundary():
+    from dataclasses import fields
+
+    from tenstack.analysis.energy import energy_report, slack
+    from tenstack.model.springs import Springs
+
+    seg = Segment(0, 1, 0, 1, 1)
+    r = energy_report(seg)
+    assert r.to_dict() == {f.name: getattr(r, f.name) for f in fields(r)}
+    s = slack(seg, Springs(), r.alpha_sing)
+    (lo, hi), = s.spring1
+    assert s.to_dict() == {"limit": r.alpha_sing, "spring1": [[lo, hi]],
+                           "spring2": [[-hi, -lo]]}
