@@ -169,3 +169,27 @@ def test_critical_load_is_the_fold_to_its_tolerance(tensions, direction):
     # the bisection brackets the fold to rtol x max_load (1e-12 by default);
     # the load reported is the last stable one, below the fold
     assert star - 1e-12 * lmax <= crit.load <= star + 1e-14 * lmax
+
+
+# ------------------------------------------------------------------ the stability test
+
+def test_stability_tolerance_is_the_hessians_natural_scale():
+    from tenstack.statics.stability import STABILITY_RTOL, tolerance
+
+    # the scale of Hess Pi: k rho'^2 ~ k size^2 (springs), tau rho'' ~ tau size (cables)
+    stack = Stack((Segment(0.2, 1.0, 0.2, 1.0, 0.8), Segment(0.1, 0.7, 0.1, 0.8, 0.6)),
+                  (Springs(2.0, 1.0), Springs(3.0, 0.5)))
+    size = 0.2 + 1.0 + 0.2 + 1.0 + 0.8 + 0.1 + 0.7 + 0.1 + 0.8 + 0.6
+    m = statics.model(stack)
+    for tau in ((0.0, 0.0), (0.4, -0.1), (2.5, 1.5)):
+        want = STABILITY_RTOL * (3.0 * size**2 + (abs(tau[0]) + abs(tau[1])) * size)
+        assert tolerance(m, np.array(tau)) == pytest.approx(want, rel=1e-14)
+    assert STABILITY_RTOL == 1e-12
+
+
+def test_a_segment_its_taut_cable_locks_is_rigid_and_stable():
+    stack = Stack((Segment(0.2, 1.0, 0.2, 1.0, 0.8),), (Springs(),))
+    et = statics.equilibrium(stack, tensions=(0.5, 0.0))
+    el = statics.equilibrium(stack, lengths=et.lengths)
+    assert el.success and len(el.active) == 1  # one taut cable, one joint: no motion left
+    assert el.stable and el.min_eigenvalue == math.inf
