@@ -3,6 +3,7 @@
 #
 #     tools/mutation.sh            # mutmut 3 over [tool.mutmut] only_mutate
 #     tools/mutation.sh --max-children 1 'tenstack.analysis.energy*'   # one module, one worker
+#     tools/mutation.sh statics    # statics/stability.py (a copy in .mutmut-statics)
 #     tools/mutation.sh results    # list the surviving mutants afterwards
 #
 # The modules and the tests that must kill their mutants are in pyproject.toml
@@ -17,6 +18,31 @@ cd "$(dirname "$0")/.."
 export NUMBA_DISABLE_JIT=1
 # every surviving mutant reruns its tests: 12 hypothesis examples, not 60
 export HYPOTHESIS_PROFILE="${HYPOTHESIS_PROFILE:-mutation}"
+if [ "${1:-}" = "statics" ]; then
+  # statics/stability.py, in a copy with its own [tool.mutmut] and the JIT on:
+  # its tests need the compiled statics kernel, and mutating model/segment.py
+  # (as the default run does) breaks numba's compilation of the batch kernels
+  shift
+  rm -rf .mutmut-statics && mkdir .mutmut-statics
+  cp -r src tests pyproject.toml .mutmut-statics/
+  python - .mutmut-statics/pyproject.toml <<'PY'
+import sys
+path = sys.argv[1]
+text = open(path).read()
+start = text.index("[tool.mutmut]")
+end = text.find("\n[", start + 1)
+end = len(text) if end < 0 else end
+open(path, "w").write(text[:start] + """[tool.mutmut]
+source_paths = ["src"]
+only_mutate = ["src/tenstack/statics/stability.py"]
+pytest_add_cli_args_test_selection = ["tests/test_statics.py", "tests/test_audit_statics.py"]
+pytest_add_cli_args = ["-p", "no:cacheprovider", "-q", "-x"]
+timeout_multiplier = 5.0
+""" + text[end:])
+PY
+  cd .mutmut-statics
+  export NUMBA_DISABLE_JIT=0
+fi
 if [ "${1:-}" = "results" ]; then
   exec python -m mutmut results
 fi
