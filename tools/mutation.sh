@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Mutation testing of the stable core (by hand, not in CI; about an hour on 2 cores):
+# Mutation testing of the stable core (by hand, not in CI; energy + singularity
+# take 5-10 min with one worker, statics/stability.py 2 min):
 #
 #     tools/mutation.sh            # mutmut 3 over [tool.mutmut] only_mutate
 #     tools/mutation.sh --max-children 1 'tenstack.analysis.energy*'   # one module, one worker
