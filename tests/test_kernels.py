@@ -387,3 +387,22 @@ def test_total_energy_for_is_the_kernel_with_the_springs():
                                     free_length=springs.free_length)
         assert np.array_equal(got, want)
     assert kernels.total_energy_for(tuple(d[:0].T), a[:0]).shape == (0,)
+
+
+def test_kernel_inputs_are_their_own_arrays_not_broadcast_views():
+    # numpy warns (FutureWarning; later: an error) when numba types a view of
+    # np.broadcast_arrays as writeable, which happens when a kernel compiles or loads
+    # from the cache: the batch entry points hand the kernels their own copies
+    import warnings
+
+    from tenstack.batch.parallel import flat_inputs
+
+    h = np.linspace(0.1, 1.0, 4)
+    shape, flat = flat_inputs(h, 1.0, h.reshape(4), np.float64(2.0))
+    assert shape == (4,) and len(flat) == 4
+    for x in flat:
+        assert x.flags.owndata and x.flags.c_contiguous and x.dtype == np.float64
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            assert x.flags.writeable
+    assert np.array_equal(flat[0], h) and np.array_equal(flat[3], np.full(4, 2.0))

@@ -47,7 +47,7 @@ from tenstack.analysis.contact import alpha_contact as certified_alpha_contact
 from tenstack.analysis.contact_conditions import norm2_coefficients, template_arrays
 from tenstack.analysis.singularity import alpha_sing_certified
 from tenstack.batch import contact_roots as cr
-from tenstack.batch.parallel import launch
+from tenstack.batch.parallel import flat_inputs, launch
 from tenstack.batch.validity import valid_design
 from tenstack.model.segment import Segment, check_design
 from tenstack.roots import fast
@@ -291,9 +291,8 @@ def _flat(h1: ArrayLike, h2: ArrayLike, h3: ArrayLike, l1: ArrayLike, l2: ArrayL
     params = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64)
                                    for v in (h1, h2, h3, l1, l2)))
     a = _alpha_sing(*params) if alpha_sing is None else np.asarray(alpha_sing, np.float64)
-    arrays = np.broadcast_arrays(*params, np.asarray(clearance, np.float64), a)
-    flat = [np.ascontiguousarray(x).ravel() for x in arrays]
-    return arrays[0].shape, flat[:5], flat[5], flat[6]
+    shape, flat = flat_inputs(*params, clearance, a)
+    return shape, flat[:5], flat[5], flat[6]
 
 
 def usable_range(h1: ArrayLike, h2: ArrayLike, h3: ArrayLike, l1: ArrayLike, l2: ArrayLike,

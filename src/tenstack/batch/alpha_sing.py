@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from tenstack.analysis.singularity import alpha_sing_certified
-from tenstack.batch.parallel import launch
+from tenstack.batch.parallel import flat_inputs, launch
 from tenstack.batch.validity import valid_design
 from tenstack.model.segment import (
     Segment,
@@ -130,16 +130,14 @@ def alpha_sing(h1: ArrayLike, h2: ArrayLike, h3: ArrayLike, l1: ArrayLike,
     decide (double or triple roots, near-double roots) to the certified route. Raises ``ValueError``
     naming the parameter if any design is invalid.
     """
-    arrays = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64) for v in (h1, h2, h3, l1, l2)))
-    shape = arrays[0].shape
-    flat = [np.ascontiguousarray(a).ravel() for a in arrays]
+    shape, flat = flat_inputs(h1, h2, h3, l1, l2)
     out = np.empty(flat[0].size)
     if out.size:
         launch(_alpha_sing_kernel, *flat, out)
     # one pass finds both the invalid designs (NaN) and the undecided ones (-1)
     rest = np.flatnonzero(~(out >= 0))
     if rest.size and np.isnan(out[rest]).any():
-        check_design(*arrays)  # raises, naming the parameter
+        check_design(*flat)  # raises, naming the parameter
     for i in rest:
         out[i] = alpha_sing_certified(Segment(*(float(a[i]) for a in flat)))
     return out.reshape(shape)
@@ -148,8 +146,7 @@ def alpha_sing(h1: ArrayLike, h2: ArrayLike, h3: ArrayLike, l1: ArrayLike,
 def fallback_fraction(h1: ArrayLike, h2: ArrayLike, h3: ArrayLike, l1: ArrayLike,
                       l2: ArrayLike) -> float:
     """Share of designs the fast kernel hands to the certified route (diagnostics)."""
-    flat = [np.ascontiguousarray(a, dtype=np.float64).ravel()
-            for a in np.broadcast_arrays(*(np.asarray(v, float) for v in (h1, h2, h3, l1, l2)))]
+    _shape, flat = flat_inputs(h1, h2, h3, l1, l2)
     out = np.empty(flat[0].size)
     launch(_alpha_sing_kernel, *flat, out)
     return float(np.mean(out < 0)) if out.size else 0.0

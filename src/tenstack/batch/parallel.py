@@ -18,6 +18,8 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 
 import numba
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 _LAUNCH_LOCK = threading.Lock()
 
@@ -44,3 +46,11 @@ def launch(kernel: Callable[..., None], *args: object) -> None:
     """Run a parallel kernel, after any other thread's launch has finished."""
     with _LAUNCH_LOCK:
         kernel(*args)
+
+
+def flat_inputs(*values: ArrayLike) -> tuple[tuple[int, ...], list[NDArray[np.float64]]]:
+    """The values broadcast together: their shape, and each as a C-contiguous float64
+    vector of its own (a copy: a view of ``np.broadcast_arrays`` is one numpy will
+    make read-only, and numba warns when it types one)."""
+    arrays = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64) for v in values))
+    return arrays[0].shape, [a.flatten() for a in arrays]  # flatten: always a new array

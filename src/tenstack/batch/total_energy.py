@@ -39,7 +39,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from tenstack.analysis.energy import closed_integral_rho_squared
 from tenstack.analysis.energy import total_energy as scalar_total_energy
-from tenstack.batch.parallel import launch
+from tenstack.batch.parallel import flat_inputs, launch
 from tenstack.batch.validity import valid_design
 from tenstack.model.segment import Segment, check_design, home_length, rho_squared_coefficients
 from tenstack.model.springs import PAPER_FREE_LENGTH_RATIO, Springs
@@ -233,10 +233,7 @@ def total_energy(h1: ArrayLike, h2: ArrayLike, h3: ArrayLike, l1: ArrayLike, l2:
     is_ratio = free_length is None
     free = np.asarray(free_length if free_length is not None else PAPER_FREE_LENGTH_RATIO
                       if free_length_ratio is None else free_length_ratio, np.float64)
-    arrays = np.broadcast_arrays(*params, a, np.asarray(k1, np.float64),
-                                 np.asarray(k2, np.float64), free)
-    shape = arrays[0].shape
-    flat = [np.ascontiguousarray(x).ravel() for x in arrays]
+    shape, flat = flat_inputs(*params, a, k1, k2, free)
     out = np.empty(flat[0].size)
     if out.size:
         launch(_total_energy_kernel, *flat, is_ratio, G10_NODES, G10_WEIGHTS, out)
