@@ -2,8 +2,9 @@
 
 ``stack hysteresis`` drives one cable through a closed cycle and writes the
 loop (CSV, figure) with its width and the work dissipated at the eyelets;
-``stack actuation`` gives the tension a target tip angle needs, without
-friction and with it, loading and unloading; ``fit friction DATA.csv`` fits
+``stack actuation`` gives the tension a target tip angle (``--tip-angle``) or
+radius of curvature (``--radius``) needs, per cable, without friction and with
+it, loading and unloading; ``fit friction DATA.csv`` fits
 mu (and optionally the spring stiffness) to measured tensions and bends
 (format: :mod:`tenstack.statics.friction_fit`; example: examples/friction_data.csv).
 """
@@ -97,7 +98,10 @@ def hysteresis_cmd(
 @with_springs
 @with_design
 def actuation_cmd(
-    tip_angle: Annotated[float, typer.Option("--tip-angle", help="target tip angle [rad]")],
+    tip_angle: Annotated[float | None, typer.Option(
+        "--tip-angle", help="target tip angle [rad]")] = None,
+    radius: Annotated[float | None, typer.Option(
+        "--radius", help="target radius of curvature (> 0; --cable gives the side)")] = None,
     cable: CableOpt = "left",
     overshoot: Annotated[float, typer.Option(
         "--overshoot", help="unloading from this x the loading tension")] = 1.5,
@@ -107,9 +111,13 @@ def actuation_cmd(
     json: JsonFlag = False,
     *, design_: Design, springs_: SpringFlags,
 ) -> None:
-    """The actuator tension a target tip angle needs: frictionless, loading, unloading."""
+    """The actuator tension a target bend needs: frictionless, loading, unloading."""
+    if (tip_angle is None) == (radius is None):
+        raise typer.BadParameter("give exactly one of --tip-angle and --radius")
     stack = stack_of(design_, springs_, segments)
-    res = act.actuation(stack, cables_of(design_, friction, entry), tip_angle, cable, overshoot)
+    cables = cables_of(design_, friction, entry)
+    res = (act.actuation(stack, cables, tip_angle, cable, overshoot) if tip_angle is not None
+           else act.actuation(stack, cables, float(radius or 0.0), cable, overshoot, "radius"))
     _summary("Actuator tension", res.to_dict(), json)
 
 
