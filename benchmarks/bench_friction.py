@@ -54,7 +54,8 @@ def main() -> None:
     print(f"ratio friction / frictionless: trajectory {t1 / t0:.2f}, cold equilibrium "
           f"{e1 / e0:.2f}")
     print(f"targets: trajectory <= 1 s: {'met' if t1 <= 1 else 'NOT met'}; "
-          f"one equilibrium (a warm step) <= 2 ms: {'met' if s1 <= 2e-3 else 'NOT met'}")
+          f"one equilibrium (a warm step) <= 2 ms: {'met' if s1 <= 2e-3 else 'NOT met'}; "
+          f"a cold equilibrium <= 2 ms: {'met' if e1 <= 2e-3 else 'NOT met'}")
 
 
 if __name__ == "__main__":

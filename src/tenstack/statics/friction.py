@@ -121,6 +121,14 @@ class FrictionControl(ControlMode):
             # a plain state the continuation made up (a predictor with another cable
             # taut) that no friction state holds: no tangent, the corrector solves
             return np.zeros(m.n)
+        again = fs.slack & (du.cables > 0) if not self.length else np.zeros(2, bool)
+        if again.any():
+            # a slack cable the path loads acts through the capstan factors it will
+            # slip with (taken as slipping in; tension 0, so the Newton matrix holds):
+            # the predictor leaves rest along the loading, not along nothing
+            sign = np.where(again[:, None], SLIP_IN, fs.sign)
+            fs = replace(fs, chain=chain(self.ey, fs.a, fs.held, sign,
+                                         np.zeros(2), fs.pieces, fs.slack & ~again))
         return friction_tangent(fs, du)
 
     def descend(self, m: StackModel, a0: FloatArray, u: Command, lam0: FloatArray | None,

@@ -33,7 +33,7 @@ from tenstack.statics.eyelets import (
     newton_friction,
 )
 from tenstack.statics.failures import Failure, Reason
-from tenstack.statics.model import FloatArray, StackModel
+from tenstack.statics.model import FloatArray, StackModel, evaluate
 from tenstack.statics.solvers import ACTIVE_SET_ROUNDS, Solved
 
 #: A slipping eyelet sticks once the length beyond it moves against its slip by this x size.
@@ -79,7 +79,12 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
         winch = np.where(dc < 0, SLIP_IN, np.where(dc > 0, SLIP_OUT, winch))
     else:
         again = prev.slack & (u.cables > 0)  # a slack cable pulled again is loaded
-        held[again], sign[again] = False, SLIP_IN
+        # its trial: slipping the way the predicted pose a0 moves it (out where the
+        # length beyond grows); the loop below corrects a wrong guess, so this only
+        # saves the solves that would correct a default "slip in"
+        moved = beyond(evaluate(m, np.asarray(a0, float), np.zeros(2), u.load).rho) - start
+        held[again] = False
+        sign[again] = np.where(moved[again] > SLIDE_RTOL * ey.size, SLIP_OUT, SLIP_IN)
         fresh = again
     a = np.asarray(a0, float)
     seen: set[tuple[object, ...]] = set()
