@@ -281,6 +281,9 @@ def newton_friction(m: StackModel, s: Setting, a: FloatArray, lam: FloatArray,
     for _ in range(maxit):
         ch, ev, r, h, jac, G, (K, ce) = _system(m, s, a, lam, con, mus)
         scale = np.concatenate([s.actuator, ch.tensions.reshape(-1)])
+        if not float(np.abs(scale).max(initial=0.0)) < 1e150:
+            # capstan factors of a diverged pose: no tolerance to test against
+            return Failure(Reason.NOT_CONVERGED, "Newton diverged (eyelet friction)")
         tol = gradient_tolerance(m, scale, s.load) + 1e-13 * float(np.abs(mus).sum()) * m.size
         if float(np.abs(r).max()) <= tol and (h.size == 0 or float(np.abs(h).max()) <= ltol):
             return FrictionState(a, s.actuator, active, ev, tuple(con), mus,

@@ -79,9 +79,9 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
         winch = np.where(dc < 0, SLIP_IN, np.where(dc > 0, SLIP_OUT, winch))
     else:
         again = prev.slack & (u.cables > 0)  # a slack cable pulled again is loaded
-        # its trial: slipping the way the predicted pose a0 moves it (out where the
-        # length beyond grows); the loop below corrects a wrong guess, so this only
-        # saves the solves that would correct a default "slip in"
+        # its trial: slipping the way the predicted pose a0 moves it (in where the
+        # length beyond shortens); the loop below corrects a wrong guess, so this
+        # only saves the solves that would correct the default "slip in"
         moved = beyond(evaluate(m, np.asarray(a0, float), np.zeros(2), u.load).rho) - start
         held[again] = False
         sign[again] = np.where(moved[again] > SLIDE_RTOL * ey.size, SLIP_OUT, SLIP_IN)
@@ -89,6 +89,7 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
     a = np.asarray(a0, float)
     seen: set[tuple[object, ...]] = set()
     by_rate = True
+    turned = False
     bodies = len(m.checks.pairs) > 0
     for _ in range(4 * ACTIVE_SET_ROUNDS + 4 * n):
         act = tuple(sorted(active))
@@ -102,6 +103,12 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
         if key in seen:
             if not by_rate:
                 return Failure(Reason.DEGENERATE, "eyelet states cycle (a degenerate command)")
+            if turned:
+                # an eyelet turned within the step (it slid its way, then against it):
+                # neither state holds at the step's end; the continuation halves the
+                # step to where it turned (_inconsistent)
+                return Failure(Reason.NOT_CONVERGED, "an eyelet's sliding turned within "
+                               "the step (stick and slip both inconsistent at its end)")
             # stick and slip both contradicted only by the sliding rate: the eyelet is
             # on the cone without sliding (impending slip), which the slip state is
             by_rate = False
@@ -136,9 +143,14 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
                 continue
         du = Command(u.cables - prev.command, u.force - prev.load[:2],
                      u.moment - float(prev.load[2]))
-        change = _inconsistent(res, s, start, length, du if by_rate else None)
+        # an eyelet turns within a step only on a smooth stretch of the path: where the
+        # contacts change the rate jumps (a kink the contact halving locates)
+        smooth = {c.key for c in res.contacts} == {c.key for c in prev.contacts}
+        change = _inconsistent(res, s, start, length, du if by_rate else None,
+                               fresh if smooth else None)
         if change is not None:
-            j, e, state = change
+            j, e, state, late = change
+            turned |= late
             if state == 0 and fresh[j]:
                 # a cable loaded from slack had no tension to stick with: it slips the
                 # way it moves
@@ -159,16 +171,25 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
 
 
 def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool,
-                  du: Command | None) -> tuple[int, int, int] | None:
-    """The first eyelet (base first) whose state the solution contradicts, and its new
-    state (0: stick, or the slip direction), or None.
+                  du: Command | None, fresh: np.ndarray | None = None
+                  ) -> tuple[int, int, int, bool] | None:
+    """The first eyelet (base first) whose state the solution contradicts, its new
+    state (0: stick, or the slip direction) and whether by the rate at the step's
+    end only (it turned within the step), or None.
 
     A slipping eyelet contradicts its state where the cable moved through it
     against its slip direction over the step; where the step is too short for
     the motion to be resolved (below ``SLIDE_RTOL`` x size: the step halving of
     the continuation locating a reversal at the step's start) the direction is
     the sign of its rate along the step with the states held (the tangent),
-    unless ``du`` is None.
+    unless ``du`` is None. A slipping eyelet whose cable moved its way over the
+    step but, at the step's end, slides against it (the rate, again) turned
+    within the step: it sticks too, and the continuation's halving locates
+    where the rate is zero (without this the stick starts at the end of a step
+    whose net motion still went its way, late: alpha off by ~1e-3 on a path
+    with a step of 0.5 N). Not for a cable loaded from slack this step
+    (``fresh``): it slips the way it moved from the step's start; not at all
+    where ``fresh`` is None (the contacts changed over the step).
     """
     assert st.chain is not None
     T, phi, mu = st.pieces, st.chain.phi, s.ey.mu
@@ -185,22 +206,37 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool
                 lo, hi = t_low * np.exp(-mu[j, e] * phi[j, e]), t_low * np.exp(mu[j, e] * phi[j, e])
                 tol = CONE_RTOL * (abs(t_low) + abs(T[j, e]))
                 if T[j, e] < lo - tol:
-                    return j, e, SLIP_IN
+                    return j, e, SLIP_IN, False
                 if T[j, e] > hi + tol:
-                    return j, e, SLIP_OUT
+                    return j, e, SLIP_OUT, False
                 continue
             moved = ell[j, e] - start[j, e]
             if abs(moved) <= tol_l and du is not None:
                 if rate is None:
-                    piece_rates = st.ev.drho * friction_tangent(st, du)
-                    rate = beyond(piece_rates)
-                    floor = float(np.abs(piece_rates).sum()) * RATE_RTOL
+                    rate, floor = _sliding_rates(st, du)
                 moved = float(rate[j, e])
                 moved = 0.0 if abs(moved) <= floor else 2.0 * tol_l * float(np.sign(moved))
             if (s.sign[j, e] == SLIP_IN and moved > tol_l) or \
                     (s.sign[j, e] == SLIP_OUT and moved < -tol_l):
-                return j, e, 0
+                return j, e, 0, False
+            if du is None or fresh is None or fresh[j]:
+                continue
+            if rate is None:
+                rate, floor = _sliding_rates(st, du)
+            # (a rate below SLIDE_RTOL x size per unit step is none: bodies that lock
+            # the stack leave only round-off)
+            if float(rate[j, e]) * s.sign[j, e] > max(floor, tol_l):
+                return j, e, 0, True
     return None
+
+
+def _sliding_rates(st: FrictionState, du: Command) -> tuple[FloatArray, float]:
+    """The rates of the lengths beyond the eyelets along ``du`` (states held), and the
+    rate below which there is none (RATE_RTOL x the pieces' rates; at a fold the
+    tangent is unbounded and so is this floor: no rate counts there)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        piece_rates = st.ev.drho * friction_tangent(st, du)
+        return beyond(piece_rates), float(np.abs(piece_rates).sum()) * RATE_RTOL
 
 
 def _touches(m: StackModel, a_ref: FloatArray, st: FrictionState

@@ -1,0 +1,28 @@
+"""Eyelet events located where they happen: a path's end does not depend on its sampling."""
+
+import numpy as np
+import pytest
+
+from tenstack import statics
+from tenstack.model.cables import Cables
+from tenstack.model.segment import Segment
+from tenstack.model.stack import Stack
+
+
+@pytest.mark.parametrize("seg, mu, tensions", [
+    (Segment(0.2, 1.0, 0.2, 1.0, 0.8), 0.5, (1.5, 0.2)),
+    (Segment(0.6, 0.25, 0.7, 1.0, 0.5), 0.5, (0.5, 0.1)),
+])
+def test_a_stick_on_loading_starts_where_the_sliding_turns(seg, mu, tensions):
+    # loading, the last eyelet's cable slides in, then turns and would slide out: it
+    # sticks where its sliding rate is zero, wherever the samples of the path fall
+    # (it used to stick at the end of the first step whose net motion went out:
+    # alpha off by up to 5e-3 between a cold equilibrium and a fine path)
+    stack = Stack.regular(seg, 3)
+    cab = Cables(mu)
+    eq = statics.equilibrium(stack, tensions=tensions, cables=cab)
+    assert eq.success and "stick" in eq.friction.states[0]
+    for rows in (2, 37, 300):
+        s = np.linspace(0.0, 1.0, rows)[:, None]
+        tr = statics.trajectory(stack, s * np.array(tensions), cables=cab)
+        assert tr.success and np.abs(tr.alphas[-1] - eq.alphas).max() < 1e-9
