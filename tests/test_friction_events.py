@@ -26,3 +26,14 @@ def test_a_stick_on_loading_starts_where_the_sliding_turns(seg, mu, tensions):
         s = np.linspace(0.0, 1.0, rows)[:, None]
         tr = statics.trajectory(stack, s * np.array(tensions), cables=cab)
         assert tr.success and np.abs(tr.alphas[-1] - eq.alphas).max() < 1e-9
+
+
+def test_a_cable_going_taut_under_friction_is_a_typed_failure():
+    # length control: the right cable, paid out, goes taut as the stack bends into
+    # an S; friction leaves it no consistent eyelet state (return_mapping docstring)
+    stack = Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3)
+    lengths = (3.1506810921903528, 3.5506810921903527)
+    assert statics.equilibrium(stack, lengths=lengths).success  # frictionless: both taut
+    eq = statics.equilibrium(stack, lengths=lengths, cables=Cables(0.1))
+    assert not eq.success and "a cable going taut under friction" in eq.reason
+    assert "\n" not in eq.reason

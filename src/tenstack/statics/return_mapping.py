@@ -9,6 +9,20 @@ the friction cone slips, taut/slack cables (length control) and contacts are
 the active set they are without friction. A cable loaded from slack has no
 tension to stick with and slips the way it moves. The eyelet events of the
 step (state changes) are added to the state's history.
+
+Length control with both cables taut: where the second cable goes taut (at
+zero tension) while the stack's motion draws it out through its eyelets,
+there can be no consistent state at all, and that is the model's physics,
+not the search's: at the failing step of the design h = 0.2, 1, 0.2,
+l = 1, 0.8 (3 segments, mu = 0.1, lengths 3.1507, 3.5507) all 9 states of
+its two intermediate eyelets were solved: slipping in gives a positive
+tension but the cable slides out; slipping out (at either eyelet) gives a
+negative tension, so the cable would be slack, and then it is longer than
+its command; sticking at both over-constrains the stack (n + 2 length
+conditions on n joints, Newton diverges: a statically indeterminate, locked
+state that only a compliant cable would resolve). An inextensible cable on
+a rigid winch has no quasi-static equilibrium there (a frictional
+inconsistency, like Painleve's), which is reported as :data:`GOING_TAUT`.
 """
 
 from __future__ import annotations
@@ -42,6 +56,12 @@ SLIDE_RTOL = 1e-12
 CONE_RTOL = 1e-11
 #: A rate of sliding below this fraction of the rates of the pieces' lengths is none.
 RATE_RTOL = 1e-9
+
+
+#: Length control, a cable going taut with friction (module docstring).
+GOING_TAUT = ("a cable going taut under friction has no consistent eyelet state: slipping "
+              "in contradicts its sliding, slipping out needs a negative tension (then it "
+              "is slack and too long), sticking over-constrains the stack")
 
 
 def finished(st: FrictionState, ey: Eyelets, length: bool, winch: np.ndarray,
@@ -90,6 +110,7 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
     seen: set[tuple[object, ...]] = set()
     by_rate = True
     turned = False
+    toggled = False  # length control: a cable went taut or slack in this loop
     bodies = len(m.checks.pairs) > 0
     for _ in range(4 * ACTIVE_SET_ROUNDS + 4 * n):
         act = tuple(sorted(active))
@@ -102,6 +123,8 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
         key = (h.tobytes(), sign.tobytes(), act, frozenset(c.key for c in cons))
         if key in seen:
             if not by_rate:
+                if toggled:
+                    return Failure(Reason.DEGENERATE, GOING_TAUT)
                 return Failure(Reason.DEGENERATE, "eyelet states cycle (a degenerate command)")
             if turned:
                 # an eyelet turned within the step (it slid its way, then against it):
@@ -135,6 +158,7 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
             add = [j for j in (0, 1) if j not in active
                    and res.ev.lengths[j] > u.cables[j] + 1e-10 * m.size]
             if drop or add:
+                toggled = True
                 if drop:
                     active.discard(drop[0])
                 else:
