@@ -79,3 +79,10 @@ def test_cli_wants_one_target(capsys):
                  "--tip-angle", "1"])
     err = capsys.readouterr().err
     assert code == 2 and "exactly one of --tip-angle and --radius" in err
+
+
+def test_an_unreachable_target_is_json_with_nulls(capsys):
+    a = _json(["stack", "actuation", "--design", str(EXAMPLE), "--radius", "0.01", "--json"],
+              capsys)
+    assert not a["success"] and a["loading"] is None
+    assert a["reason"] == "no tension on the loading path reaches the target"

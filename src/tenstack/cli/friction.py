@@ -32,6 +32,7 @@ from tenstack.cli.common import (
 from tenstack.cli.stack import _csv, stack_app
 from tenstack.io.atomic import write_files
 from tenstack.io.designfile import Design
+from tenstack.io.jsonio import json_ready
 from tenstack.io.textfile import read_small_text
 
 if TYPE_CHECKING:
@@ -53,7 +54,7 @@ JsonFlag = Annotated[bool, typer.Option("--json", help="print JSON (radians) ins
 
 def _summary(title: str, d: dict[str, object], json: bool) -> None:
     if json:
-        emit_json(d)
+        emit_json(json_ready(d))  # a failed loop or target has NaN entries: null
         return
     table(title, ["quantity", "value"], [[k, str(v)] for k, v in d.items()])
 
