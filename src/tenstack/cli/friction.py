@@ -2,8 +2,9 @@
 
 ``stack hysteresis`` drives one cable through a closed cycle and writes the
 loop (CSV, figure) with its width and the work dissipated at the eyelets;
-``stack actuation`` gives the tension a target tip angle needs, without
-friction and with it, loading and unloading; ``fit friction DATA.csv`` fits
+``stack actuation`` gives the tension a target tip angle (``--tip-angle``) or
+radius of curvature (``--radius``) needs, per cable, without friction and with
+it, loading and unloading; ``fit friction DATA.csv`` fits
 mu (and optionally the spring stiffness) to measured tensions and bends
 (format: :mod:`tenstack.statics.friction_fit`; example: examples/friction_data.csv).
 """
@@ -31,6 +32,7 @@ from tenstack.cli.common import (
 from tenstack.cli.stack import _csv, stack_app
 from tenstack.io.atomic import write_files
 from tenstack.io.designfile import Design
+from tenstack.io.jsonio import json_ready
 from tenstack.io.textfile import read_small_text
 
 if TYPE_CHECKING:
@@ -52,7 +54,7 @@ JsonFlag = Annotated[bool, typer.Option("--json", help="print JSON (radians) ins
 
 def _summary(title: str, d: dict[str, object], json: bool) -> None:
     if json:
-        emit_json(d)
+        emit_json(json_ready(d))  # a failed loop or target has NaN entries: null
         return
     table(title, ["quantity", "value"], [[k, str(v)] for k, v in d.items()])
 
@@ -97,7 +99,10 @@ def hysteresis_cmd(
 @with_springs
 @with_design
 def actuation_cmd(
-    tip_angle: Annotated[float, typer.Option("--tip-angle", help="target tip angle [rad]")],
+    tip_angle: Annotated[float | None, typer.Option(
+        "--tip-angle", help="target tip angle [rad]")] = None,
+    radius: Annotated[float | None, typer.Option(
+        "--radius", help="target radius of curvature (> 0; --cable gives the side)")] = None,
     cable: CableOpt = "left",
     overshoot: Annotated[float, typer.Option(
         "--overshoot", help="unloading from this x the loading tension")] = 1.5,
@@ -107,9 +112,13 @@ def actuation_cmd(
     json: JsonFlag = False,
     *, design_: Design, springs_: SpringFlags,
 ) -> None:
-    """The actuator tension a target tip angle needs: frictionless, loading, unloading."""
+    """The actuator tension a target bend needs: frictionless, loading, unloading."""
+    if (tip_angle is None) == (radius is None):
+        raise typer.BadParameter("give exactly one of --tip-angle and --radius")
     stack = stack_of(design_, springs_, segments)
-    res = act.actuation(stack, cables_of(design_, friction, entry), tip_angle, cable, overshoot)
+    cables = cables_of(design_, friction, entry)
+    res = (act.actuation(stack, cables, tip_angle, cable, overshoot) if tip_angle is not None
+           else act.actuation(stack, cables, float(radius or 0.0), cable, overshoot, "radius"))
     _summary("Actuator tension", res.to_dict(), json)
 
 
