@@ -58,7 +58,8 @@ def design_cmd(
 ) -> None:
     """Design a regular stack (dimensions, springs, segments) that bends to the required
     tip angle inside a lumen, stable with a margin, holding a tip load, with the smallest
-    cable tension: the Pareto front of NSGA-II (pymoo, seeded) over actuator force,
+    cable tension (at the actuator, through the eyelet friction of the file's [cables]
+    when given): the Pareto front of NSGA-II (pymoo, seeded) over actuator force,
     compliance, stability margin and length. The chosen design (smallest force) is
     written as a design file; `tenstack stack equilibrium --design STEM.toml --tensions
     T 0 --tip-force FX FY` re-checks it.
@@ -89,7 +90,7 @@ def design_cmd(
         "success": syn.success, "evaluations": syn.evaluations, "front": len(syn.front),
         "units": u.to_dict(), "best": best.to_dict() if best is not None else None,
         "nearest": syn.nearest.to_dict() if syn.nearest is not None else None,
-        "files": written}
+        "cables": req.cables.to_table(), "files": written}
     if best is not None:
         summary["check"] = synthesis.check_command(syn, f"{out}.toml")
     if json:
@@ -110,6 +111,8 @@ def design_cmd(
              (u.label("stability margin", "energy"), d["margin"]),
              (u.label("tip stiffness", "stiffness"), d["stiffness"]),
              (u.label("length", "length"), d["length"]), ("verdict", d["reason"])]
+    if req.friction is not None:  # the tension above is at the actuator, before the eyelets
+        lines.insert(1, ("eyelet friction mu", str(req.cables.friction)))
     table(f"{syn.evaluations} designs judged, {len(syn.front)} on the Pareto front",
           ["quantity", "value"],
           [[k, f"{v:.6g}" if isinstance(v, float) else str(v)] for k, v in lines])

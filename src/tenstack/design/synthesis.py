@@ -14,8 +14,14 @@ the left cable pulls from rest with the tip load applied, exactly as
 :func:`~tenstack.statics.equilibrium` drives it; the tension tau* at which the
 tip angle reaches the requirement is found on one continuation
 (:func:`~tenstack.statics.trajectory`) and then refined on the from-rest map
-itself (secant steps on :func:`~tenstack.statics.equilibrium`), so the claims
-hold for the command the design file reports. At that pose: the lumen
+itself (regula falsi safeguarded by bisection on
+:func:`~tenstack.statics.equilibrium`), so the claims hold for the command the
+design file reports. With eyelet friction (the requirement file's
+``[cables]``) both the ramp and the refinement run with it: the from-rest map
+tau -> theta is then the loading branch through slipping and sticking eyelets,
+monotone and continuous but not smooth where an eyelet changes state, so tau*
+is found by bracketing only (no derivative is used), and the design file gets
+the ``[cables]`` table. At that pose: the lumen
 (:func:`lumen_excess`), the stability margin, feasibility (contacts, clearance)
 and the tip compliance (:func:`~tenstack.statics.compliance`).
 
@@ -41,6 +47,7 @@ from tenstack.design.backends import Backend, map_ordered
 from tenstack.io.designfile import Design, dump_design
 from tenstack.io.requirements import VARIABLES, Requirements
 from tenstack.kinematics.bodies import stack_bodies
+from tenstack.model.cables import Cables
 from tenstack.model.segment import Segment
 from tenstack.model.springs import Springs
 from tenstack.model.stack import Stack
@@ -143,8 +150,9 @@ def _num(v: float) -> float | None:
     return float(v) if math.isfinite(v) else None
 
 
-def _bent(stack: Stack, tau: float, load: tuple[float, float]) -> Equilibrium:
-    return equilibrium(stack, tensions=(tau, 0.0), tip_force=load)
+def _bent(stack: Stack, tau: float, req: Requirements) -> Equilibrium:
+    return equilibrium(stack, tensions=(tau, 0.0), tip_force=req.tip_load,
+                       cables=req.friction)
 
 
 def evaluate(req: Requirements, x: Sequence[float]) -> Candidate:
@@ -160,7 +168,7 @@ def evaluate(req: Requirements, x: Sequence[float]) -> Candidate:
     top = RAMP_SPAN * m.stiffness * float(np.sum(m.home_lengths))
     taus = np.linspace(0.0, top, RAMP_SAMPLES)
     ramp = trajectory(stack, np.column_stack([taus, np.zeros_like(taus)]), "tension",
-                      req.tip_load, resume=False)
+                      req.tip_load, resume=False, cables=req.friction)
     theta = np.abs(ramp.tips[:, 2])
     good = ramp.ok & ramp.stable & ramp.feasible
     k = 0
@@ -175,7 +183,7 @@ def evaluate(req: Requirements, x: Sequence[float]) -> Candidate:
     w = (req.tip_angle - theta[k - 1]) / (theta[k] - theta[k - 1])
     tau = float(taus[k - 1] + w * (taus[k] - taus[k - 1]))
     tau = _refine(stack, req, tau, (float(taus[k - 1]), float(taus[k])))
-    eq = _bent(stack, tau, req.tip_load)
+    eq = _bent(stack, tau, req)
     if not eq.success:
         return _failed(xs, math.nan, length, eq.reason)
     angle = abs(float(eq.tip[2]))
@@ -217,11 +225,14 @@ def _why(req: Requirements, eq: Equilibrium, angle: float, lumen: float, cxy: fl
 def _refine(stack: Stack, req: Requirements, tau: float, bracket: tuple[float, float]) -> float:
     """tau with |theta(tau)| = tip_angle on the from-rest map, to :data:`ANGLE_TOL`:
     regula falsi (Illinois) in the ramp's bracket, widened to [0, hi] where the
-    from-rest map already reaches the angle at its low end; it ends on the side
-    that reaches the angle."""
+    from-rest map already reaches the angle at its low end. With eyelet friction
+    a bisection replaces the step whenever two steps have not halved the
+    bracket (a kink of the map, where an eyelet sticks or slips, must not stall
+    it; the frictionless map is smooth there and keeps its steps); it ends on
+    the side that reaches the angle."""
 
     def f(t: float) -> float:
-        eq = _bent(stack, t, req.tip_load)
+        eq = _bent(stack, t, req)
         return abs(float(eq.tip[2])) - req.tip_angle if eq.success else math.nan
 
     lo, hi = bracket
@@ -231,10 +242,12 @@ def _refine(stack: Stack, req: Requirements, tau: float, bracket: tuple[float, f
     if not (f_lo < 0 <= f_hi):
         return hi
     side, reached = 0, f_hi
+    widths, kinked = [hi - lo, hi - lo], req.friction is not None
     for _ in range(REFINE_STEPS):
         t = hi - f_hi * (hi - lo) / (f_hi - f_lo)
-        if not lo < t < hi:
+        if not lo < t < hi or (kinked and hi - lo > 0.5 * widths[-2]):
             t = 0.5 * (lo + hi)
+        widths.append(hi - lo)
         ft = f(t)
         if not math.isfinite(ft):
             return hi
@@ -349,6 +362,8 @@ def chosen_design(syn: Synthesis) -> Design:
     units = syn.requirements.units
     if not units.dimensionless:
         extra["units"] = {"length": units.length, "force": units.force}
+    if syn.requirements.cables != Cables():
+        extra["cables"] = syn.requirements.cables.to_table()
     return Design(stack.segments[0], Springs(k, k, ratio), extra)
 
 
@@ -362,5 +377,11 @@ def check_command(syn: Synthesis, path: str) -> str:
     if syn.best is None:
         raise ValueError("no design meets the requirements")
     fx, fy = syn.requirements.tip_load
-    return (f"tenstack stack equilibrium --design {path} --tensions {syn.best.tension!r} 0 "
-            f"--tip-force {fx!r} {fy!r}")
+    cmd = (f"tenstack stack equilibrium --design {path} --tensions {syn.best.tension!r} 0 "
+           f"--tip-force {fx!r} {fy!r}")
+    cables = syn.requirements.friction
+    if cables is not None:  # in the design file too; stated so the check reads it
+        mus = cables.friction
+        cmd += " --friction " + (",".join(repr(v) for v in mus) if isinstance(mus, tuple)
+                                 else repr(mus))
+    return cmd

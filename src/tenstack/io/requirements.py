@@ -15,6 +15,14 @@ one cable pulling from rest (tension control, the paper's sec. 6):
   force there (1 / the largest tip deflection per unit force, cable tensions
   held: :func:`~tenstack.statics.compliance`);
 
+with the eyelet friction of ``cables`` (:class:`~tenstack.model.cables.Cables`,
+a ``[cables]`` table with the design file's keys and validation: ``friction``
+mu, one or a list per eyelet base first, and ``entry``; the entry angle is in
+the file's angle unit like every angle here, radians in the API): the pose is
+then the one reached by loading from rest through the eyelets
+(:func:`~tenstack.statics.equilibrium` with ``cables``), and the actuator
+force the tension at the actuator, before the base eyelet;
+
 and what may vary (:class:`SearchSpace`): bounds of l1, h1, h2, h3, the taper
 lambda = l2 / l1 (:meth:`~tenstack.model.stack.Stack.regular`), the spring
 stiffness k (k1 = k2) and free-length ratio, and the number of segments. All
@@ -32,6 +40,7 @@ from typing import Any
 from tenstack.io.designfile import loads_toml
 from tenstack.io.textfile import read_small_text
 from tenstack.io.units import Kind, Units, parse_units
+from tenstack.model.cables import FIRST_PIECE, Cables, cables_from_table
 
 #: The design variables, in the order of a search vector (segments last).
 VARIABLES = ("l1", "h1", "h2", "h3", "lambda", "k", "free_length_ratio", "segments")
@@ -94,6 +103,7 @@ class Requirements:
     min_stiffness: float = 0.0
     optimizer: Optimizer = field(default_factory=Optimizer)
     units: Units = field(default_factory=Units)
+    cables: Cables = field(default_factory=Cables)
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.tip_angle) and 0 < self.tip_angle < math.pi):
@@ -110,11 +120,23 @@ class Requirements:
         if not (math.isfinite(self.min_stiffness) and self.min_stiffness >= 0):
             raise ValueError(f"requirements.min_stiffness must be >= 0, got "
                              f"{self.min_stiffness!r}")
+        mus = self.cables.friction
+        if isinstance(mus, tuple) and len(mus) > 1 and \
+                self.search.bound("segments") != (len(mus), len(mus)):
+            lo, hi = self.search.bound("segments")
+            raise ValueError(f"cables.friction lists {len(mus)} values (one per eyelet) but "
+                             f"search.segments is [{lo:g}, {hi:g}]: fix it to "
+                             f"[{len(mus)}, {len(mus)}] or give one mu")
+
+    @property
+    def friction(self) -> Cables | None:
+        """The cables for the statics: None when every eyelet is frictionless."""
+        return None if self.cables.frictionless else self.cables
 
 
 # ------------------------------------------------------------ the requirement file
 
-_TOP = {"units", "requirements", "search", "optimizer"}
+_TOP = {"units", "requirements", "search", "optimizer", "cables"}
 _REQ: dict[str, Kind] = {"tip_angle": "angle", "lumen_diameter": "length",
                          "min_margin": "energy", "min_stiffness": "stiffness"}
 _SEARCH_KIND: dict[str, Kind] = {"l1": "length", "h1": "length", "h2": "length",
@@ -160,13 +182,30 @@ def parse_requirements(data: Mapping[str, Any], source: str = "requirements") ->
         kind = _SEARCH_KIND[name]
         bounds.append(tuple(units.value(f"{source}: search.{name}", v, kind) for v in pair))
     opt = _table(data, "optimizer", source, {"population", "generations", "seed"})
+    cables = _cables(data.get("cables"), units, source)
     try:
         return Requirements(vals["tip_angle"], vals["lumen_diameter"],
                             SearchSpace(tuple(bounds)),  # type: ignore[arg-type]
                             (tip_load[0], tip_load[1]), vals.get("min_margin", 0.0),
                             vals.get("min_stiffness", 0.0),
-                            Optimizer(**dict(opt)), units)
+                            Optimizer(**dict(opt)), units, cables)
     except (TypeError, ValueError) as exc:
+        raise ValueError(f"{source}: {exc}") from None
+
+
+def _cables(table: Any, units: Units, source: str) -> Cables:
+    """The ``[cables]`` table through the design file's parser, its entry angle first
+    converted from the file's angle unit to radians (the design file's)."""
+    if table is None:
+        return Cables()
+    if not isinstance(table, Mapping):
+        raise ValueError(f"{source}: [cables] must be a table")
+    t = dict(table)
+    if "entry" in t and t["entry"] != FIRST_PIECE and not isinstance(t["entry"], bool):
+        t["entry"] = units.value(f"{source}: cables.entry", t["entry"], "angle")
+    try:
+        return cables_from_table(t)
+    except ValueError as exc:
         raise ValueError(f"{source}: {exc}") from None
 
 
