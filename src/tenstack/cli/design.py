@@ -29,15 +29,18 @@ else:  # scipy, pymoo and the statics load when the command runs
 
 def _front_csv(syn: Any) -> str:
     u = syn.requirements.units
+    radius = syn.requirements.radius is not None  # its column only when it is required
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow([*VARIABLES, u.label("tension", "force"), "tip_angle [rad]",
                 u.label("compliance", "length") + "/" + (u.symbol("force") or "1"),
                 u.label("margin", "energy"), u.label("length", "length"),
-                u.label("lumen_excess", "length")])
+                u.label("lumen_excess", "length"),
+                *([u.label("radius_of_curvature", "length")] if radius else [])])
     for c in syn.front:
         w.writerow([*(f"{v:.17g}" for v in c.x), *(f"{v:.17g}" for v in (
-            c.tension, c.angle, c.compliance, c.margin, c.length, c.lumen))])
+            c.tension, c.angle, c.compliance, c.margin, c.length, c.lumen,
+            *((c.radius,) if radius else ())))])
     return buf.getvalue()
 
 
@@ -57,12 +60,12 @@ def design_cmd(
     json: Annotated[bool, typer.Option("--json", help="print JSON instead of tables")] = False,
 ) -> None:
     """Design a regular stack (dimensions, springs, segments) that bends to the required
-    tip angle inside a lumen, stable with a margin, holding a tip load, with the smallest
-    cable tension (at the actuator, through the eyelet friction of the file's [cables]
-    when given): the Pareto front of NSGA-II (pymoo, seeded) over actuator force,
-    compliance, stability margin and length. The chosen design (smallest force) is
-    written as a design file; `tenstack stack equilibrium --design STEM.toml --tensions
-    T 0 --tip-force FX FY` re-checks it.
+    tip angle (or radius of curvature) inside a lumen, stable with a margin, holding a
+    tip load, with the smallest cable tension (at the actuator, through the eyelet
+    friction of the file's [cables] when given): the Pareto front of NSGA-II (pymoo,
+    seeded) over actuator force, compliance, stability margin and length. The chosen
+    design (smallest force) is written as a design file; `tenstack stack equilibrium
+    --design STEM.toml --tensions T 0 --tip-force FX FY` re-checks it.
     """
     check_runner(scheduler, workers, timeout)
     req = load_requirements(requirements)
@@ -111,6 +114,8 @@ def design_cmd(
              (u.label("stability margin", "energy"), d["margin"]),
              (u.label("tip stiffness", "stiffness"), d["stiffness"]),
              (u.label("length", "length"), d["length"]), ("verdict", d["reason"])]
+    if req.radius is not None:
+        lines.insert(2, (u.label("radius of curvature", "length"), d["radius_of_curvature"]))
     if req.friction is not None:  # the tension above is at the actuator, before the eyelets
         lines.insert(1, ("eyelet friction mu", str(req.cables.friction)))
     table(f"{syn.evaluations} designs judged, {len(syn.front)} on the Pareto front",

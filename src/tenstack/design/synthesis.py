@@ -51,7 +51,7 @@ from tenstack.model.cables import Cables
 from tenstack.model.segment import Segment
 from tenstack.model.springs import Springs
 from tenstack.model.stack import Stack
-from tenstack.statics import compliance, equilibrium, model, trajectory
+from tenstack.statics import compliance, curvature, equilibrium, model, trajectory
 from tenstack.statics.results import Equilibrium
 
 #: Samples of the tension ramp that brackets tau*.
@@ -101,8 +101,10 @@ def lumen_excess(stack: Stack, alphas: ArrayLike, tip: ArrayLike, diameter: floa
 class Candidate:
     """One design judged against the requirements (:func:`evaluate`).
 
-    ``tension`` tau* (NaN: the angle is not reached stably), ``angle`` the tip
-    angle reached (at tau*, else the largest on the ramp), ``lumen`` the excess
+    ``tension`` tau* (NaN: the bend is not reached stably), ``angle`` the tip
+    angle reached and ``radius`` the radius of curvature
+    (:func:`~tenstack.statics.curvature`) (at tau*, else the largest bend on
+    the ramp), ``lumen`` the excess
     of :func:`lumen_excess`, ``margin`` the smallest Hessian eigenvalue,
     ``compliance`` the largest tip deflection per unit force (2-norm of the
     force block of C), ``length`` the home height; ``meets`` every requirement.
@@ -119,6 +121,7 @@ class Candidate:
     meets: bool
     reason: str
     alphas: tuple[float, ...] = ()
+    radius: float = math.nan
 
     def objectives(self) -> tuple[float, float, float, float]:
         """(force, compliance, -margin, length), all minimised; a failed design is worst."""
@@ -127,9 +130,13 @@ class Candidate:
         return (self.tension, self.compliance, -self.margin, self.length)
 
     def violations(self, req: Requirements) -> tuple[float, float, float, float]:
-        """(angle short, lumen excess, margin short, compliance beyond 1 / min_stiffness
-        per unit of it), each <= 0 when met (pymoo's G)."""
-        short = req.tip_angle - self.angle if math.isfinite(self.angle) else req.tip_angle
+        """(bend short: angle [rad] or 1 - required / reached radius, lumen excess,
+        margin short, compliance beyond 1 / min_stiffness per unit of it), each <= 0
+        when met (pymoo's G)."""
+        if req.tip_angle is not None:
+            short = req.tip_angle - self.angle if math.isfinite(self.angle) else req.tip_angle
+        else:
+            short = 1.0 - req.bend * self.radius if math.isfinite(self.radius) else 1.0
         return (short, self.lumen if math.isfinite(self.lumen) else 1e30,
                 req.min_margin - self.margin if math.isfinite(self.margin) else 1e30,
                 _stiffness_short(req, self.compliance))
@@ -139,6 +146,7 @@ class Candidate:
         return {"design": {k: (round(v) if k == "segments" else v) for k, v in
                            names.items()},
                 "tension": _num(self.tension), "tip_angle": _num(self.angle),
+                "radius_of_curvature": _num(self.radius),
                 "lumen_excess": _num(self.lumen), "margin": _num(self.margin),
                 "compliance": _num(self.compliance),
                 "stiffness": _num(1.0 / self.compliance if self.compliance > 0 else math.inf),
@@ -169,33 +177,65 @@ def evaluate(req: Requirements, x: Sequence[float]) -> Candidate:
     taus = np.linspace(0.0, top, RAMP_SAMPLES)
     ramp = trajectory(stack, np.column_stack([taus, np.zeros_like(taus)]), "tension",
                       req.tip_load, resume=False, cables=req.friction)
-    theta = np.abs(ramp.tips[:, 2])
     good = ramp.ok & ramp.stable & ramp.feasible
+    theta = bend_of(req, stack, ramp.alphas, ramp.tips, good)
     k = 0
-    while k < len(taus) and good[k] and theta[k] < req.tip_angle:
+    while k < len(taus) and good[k] and theta[k] < req.bend:
         k += 1
     if k == len(taus) or not good[k] or k == 0 or any(s.step <= k for s in ramp.snaps):
-        best = float(np.nanmax(np.where(good, theta, np.nan))) if good.any() else math.nan
-        why = ("the tip angle is not reached stably on the way (a snap-through, contact "
+        what = "tip angle" if req.tip_angle is not None else "radius of curvature"
+        why = (f"the {what} is not reached stably on the way (a snap-through, contact "
                "or instability first)" if k < len(taus) else
-               f"the tip angle is not reached below tension {top:.6g}")
-        return _failed(xs, best, length, why)
-    w = (req.tip_angle - theta[k - 1]) / (theta[k] - theta[k - 1])
+               f"the {what} is not reached below tension {top:.6g}")
+        if not good.any():
+            return _failed(xs, math.nan, length, why)
+        i = int(np.nanargmax(np.where(good, theta, np.nan)))
+        return _failed(xs, abs(float(ramp.tips[i, 2])), length, why,
+                       _radius(stack, ramp.alphas[i]))
+    w = (req.bend - theta[k - 1]) / (theta[k] - theta[k - 1])
     tau = float(taus[k - 1] + w * (taus[k] - taus[k - 1]))
     tau = _refine(stack, req, tau, (float(taus[k - 1]), float(taus[k])))
     eq = _bent(stack, tau, req)
     if not eq.success:
         return _failed(xs, math.nan, length, eq.reason)
-    angle = abs(float(eq.tip[2]))
+    angle, radius = abs(float(eq.tip[2])), _radius(stack, eq.alphas)
     lumen = lumen_excess(stack, eq.alphas, eq.tip, req.lumen_diameter)
     comp = compliance(stack, eq)
     cxy = float(np.linalg.norm(comp.compliance[:2, :2], 2)) if comp.success else math.inf
-    meets = bool(eq.stable and eq.feasible and angle >= req.tip_angle - 1e-9
+    meets = bool(eq.stable and eq.feasible and _bent_enough(req, angle, radius)
                  and lumen <= 0 and eq.min_eigenvalue >= req.min_margin
                  and _stiffness_short(req, cxy) <= 0)
-    why = "meets every requirement" if meets else _why(req, eq, angle, lumen, cxy)
+    why = "meets every requirement" if meets else _why(req, eq, angle, radius, lumen, cxy)
     return Candidate(xs, tau, angle, lumen, float(eq.min_eigenvalue), cxy, length,
-                     bool(eq.feasible), meets, why, tuple(float(a) for a in eq.alphas))
+                     bool(eq.feasible), meets, why, tuple(float(a) for a in eq.alphas),
+                     radius)
+
+
+def bend_of(req: Requirements, stack: Stack, alphas: ArrayLike, tips: ArrayLike,
+            ok: ArrayLike | None = None) -> np.ndarray:
+    """The bend ``req`` measures at poses (batch): the tip angle |theta_tip| or, with a
+    required radius, the curvature |kappa| of :func:`~tenstack.statics.curvature`;
+    NaN where ``ok`` is False (no equilibrium there)."""
+    a = np.atleast_2d(np.asarray(alphas, dtype=float))
+    t = np.atleast_2d(np.asarray(tips, dtype=float))
+    keep = np.ones(len(a), bool) if ok is None else np.asarray(ok, bool).reshape(-1)
+    keep = keep & np.isfinite(a).all(axis=1) & np.isfinite(t).all(axis=1)
+    out = np.full(len(a), np.nan)
+    if req.tip_angle is not None:
+        out[keep] = np.abs(t[keep, 2])
+    elif keep.any():
+        out[keep] = np.abs(curvature(stack, a[keep]).curvature)
+    return out
+
+
+def _radius(stack: Stack, alphas: ArrayLike) -> float:
+    return float(curvature(stack, np.asarray(alphas, dtype=float)).radius)
+
+
+def _bent_enough(req: Requirements, angle: float, radius: float) -> bool:
+    if req.tip_angle is not None:
+        return angle >= req.tip_angle - 1e-9
+    return req.radius is not None and radius <= req.radius * (1.0 + 1e-9)
 
 
 def _stiffness_short(req: Requirements, compliance: float) -> float:
@@ -205,14 +245,16 @@ def _stiffness_short(req: Requirements, compliance: float) -> float:
     return compliance * req.min_stiffness - 1.0 if math.isfinite(compliance) else 1e30
 
 
-def _why(req: Requirements, eq: Equilibrium, angle: float, lumen: float, cxy: float) -> str:
+def _why(req: Requirements, eq: Equilibrium, angle: float, radius: float, lumen: float,
+         cxy: float) -> str:
     out = []
     if not eq.stable:
         out.append("unstable")
     if not eq.feasible:
         out.append("infeasible (bodies through each other)")
-    if angle < req.tip_angle - 1e-9:
-        out.append(f"tip angle {angle:.6g} < {req.tip_angle:.6g} rad")
+    if not _bent_enough(req, angle, radius):
+        out.append(f"tip angle {angle:.6g} < {req.bend:.6g} rad" if req.tip_angle is not None
+                   else f"radius of curvature {radius:.6g} > {req.radius!r}")
     if lumen > 0:
         out.append(f"leaves the lumen by {lumen:.6g}")
     if eq.min_eigenvalue < req.min_margin:
@@ -223,7 +265,8 @@ def _why(req: Requirements, eq: Equilibrium, angle: float, lumen: float, cxy: fl
 
 
 def _refine(stack: Stack, req: Requirements, tau: float, bracket: tuple[float, float]) -> float:
-    """tau with |theta(tau)| = tip_angle on the from-rest map, to :data:`ANGLE_TOL`:
+    """tau with |theta(tau)| = tip_angle on the from-rest map, to :data:`ANGLE_TOL`
+    (or |kappa(tau)| = 1 / radius to :data:`ANGLE_TOL` relative, :func:`bend_of`):
     regula falsi (Illinois) in the ramp's bracket, widened to [0, hi] where the
     from-rest map already reaches the angle at its low end. With eyelet friction
     a bisection replaces the step whenever two steps have not halved the
@@ -233,7 +276,9 @@ def _refine(stack: Stack, req: Requirements, tau: float, bracket: tuple[float, f
 
     def f(t: float) -> float:
         eq = _bent(stack, t, req)
-        return abs(float(eq.tip[2])) - req.tip_angle if eq.success else math.nan
+        if not eq.success:
+            return math.nan
+        return float(bend_of(req, stack, eq.alphas, eq.tip)[0]) - req.bend
 
     lo, hi = bracket
     f_lo, f_hi = f(lo), f(hi)
@@ -243,6 +288,7 @@ def _refine(stack: Stack, req: Requirements, tau: float, bracket: tuple[float, f
         return hi
     side, reached = 0, f_hi
     widths, kinked = [hi - lo, hi - lo], req.friction is not None
+    tol = ANGLE_TOL if req.tip_angle is not None else ANGLE_TOL * req.bend
     for _ in range(REFINE_STEPS):
         t = hi - f_hi * (hi - lo) / (f_hi - f_lo)
         if not lo < t < hi or (kinked and hi - lo > 0.5 * widths[-2]):
@@ -261,14 +307,15 @@ def _refine(stack: Stack, req: Requirements, tau: float, bracket: tuple[float, f
             if side == -1:
                 f_hi *= 0.5
             side = -1
-        if reached <= ANGLE_TOL or hi - lo <= 4e-16 * hi:
+        if reached <= tol or hi - lo <= 4e-16 * hi:
             break
     return hi
 
 
-def _failed(x: tuple[float, ...], angle: float, length: float, why: str) -> Candidate:
+def _failed(x: tuple[float, ...], angle: float, length: float, why: str,
+            radius: float = math.nan) -> Candidate:
     return Candidate(x, math.nan, angle, math.nan, math.nan, math.inf, length, False, False,
-                     why)
+                     why, (), radius)
 
 
 def _evaluate_rows(req: Requirements, rows: tuple[tuple[float, ...], ...]) -> list[Candidate]:

@@ -4,6 +4,10 @@ A :class:`Requirements` says what the designed stack must achieve, bent by
 one cable pulling from rest (tension control, the paper's sec. 6):
 
 * ``tip_angle`` [rad]: the tip turns at least this far, theta_tip = 2 sum alpha;
+  or instead ``radius_of_curvature``: the stack bends at least this tightly,
+  its radius of curvature (:func:`~tenstack.statics.curvature`: the
+  least-squares circle through the base centre and every plate centre d0; two
+  segments at least, one segment's two centres fit no circle) at most this;
 * ``lumen_diameter``: its whole body (every edge of every body,
   :mod:`tenstack.kinematics.bodies`) stays inside a tube of this diameter
   around the bent centreline -- the circular arc tangent to the base axis at
@@ -95,7 +99,7 @@ class Optimizer:
 class Requirements:
     """What the designed stack must do, and where to look (module doc)."""
 
-    tip_angle: float
+    tip_angle: float | None
     lumen_diameter: float
     search: SearchSpace
     tip_load: tuple[float, float] = (0.0, 0.0)
@@ -104,11 +108,22 @@ class Requirements:
     optimizer: Optimizer = field(default_factory=Optimizer)
     units: Units = field(default_factory=Units)
     cables: Cables = field(default_factory=Cables)
+    radius: float | None = None
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.tip_angle) and 0 < self.tip_angle < math.pi):
+        if (self.tip_angle is None) == (self.radius is None):
+            raise ValueError("requirements: give tip_angle or radius_of_curvature (one of them)")
+        if self.tip_angle is not None and not (math.isfinite(self.tip_angle)
+                                               and 0 < self.tip_angle < math.pi):
             raise ValueError(f"requirements.tip_angle must lie in (0, pi) rad, got "
                              f"{self.tip_angle!r}")
+        if self.radius is not None:
+            if not (math.isfinite(self.radius) and self.radius > 0):
+                raise ValueError(f"requirements.radius_of_curvature must be > 0, got "
+                                 f"{self.radius!r}")
+            if self.search.bound("segments")[0] < 2:
+                raise ValueError("search.segments must start at 2 with radius_of_curvature "
+                                 "(one segment's two plate centres fit no circle)")
         if not (math.isfinite(self.lumen_diameter) and self.lumen_diameter > 0):
             raise ValueError(f"requirements.lumen_diameter must be > 0, got "
                              f"{self.lumen_diameter!r}")
@@ -129,6 +144,13 @@ class Requirements:
                              f"[{len(mus)}, {len(mus)}] or give one mu")
 
     @property
+    def bend(self) -> float:
+        """The bend to reach: the tip angle [rad], or the curvature 1 / radius."""
+        if self.tip_angle is not None:
+            return self.tip_angle
+        return 1.0 / self.radius if self.radius is not None else math.nan
+
+    @property
     def friction(self) -> Cables | None:
         """The cables for the statics: None when every eyelet is frictionless."""
         return None if self.cables.frictionless else self.cables
@@ -137,7 +159,8 @@ class Requirements:
 # ------------------------------------------------------------ the requirement file
 
 _TOP = {"units", "requirements", "search", "optimizer", "cables"}
-_REQ: dict[str, Kind] = {"tip_angle": "angle", "lumen_diameter": "length",
+_REQ: dict[str, Kind] = {"tip_angle": "angle", "radius_of_curvature": "length",
+                         "lumen_diameter": "length",
                          "min_margin": "energy", "min_stiffness": "stiffness"}
 _SEARCH_KIND: dict[str, Kind] = {"l1": "length", "h1": "length", "h2": "length",
                                  "h3": "length", "lambda": "count", "k": "stiffness",
@@ -161,9 +184,11 @@ def parse_requirements(data: Mapping[str, Any], source: str = "requirements") ->
         raise ValueError(f"{source}: unknown table [{sorted(unknown)[0]}]")
     units = parse_units(data.get("units"), source)
     req = _table(data, "requirements", source, {*_REQ, "tip_load"})
-    for key in ("tip_angle", "lumen_diameter"):
-        if key not in req:
-            raise ValueError(f"{source}: missing key requirements.{key}")
+    if "lumen_diameter" not in req:
+        raise ValueError(f"{source}: missing key requirements.lumen_diameter")
+    if ("tip_angle" in req) == ("radius_of_curvature" in req):
+        raise ValueError(f"{source}: give requirements.tip_angle or "
+                         "requirements.radius_of_curvature (one of them)")
     vals = {k: units.value(f"{source}: requirements.{k}", req[k], kind)
             for k, kind in _REQ.items() if k in req}
     load = req.get("tip_load", [0.0, 0.0])
@@ -184,11 +209,12 @@ def parse_requirements(data: Mapping[str, Any], source: str = "requirements") ->
     opt = _table(data, "optimizer", source, {"population", "generations", "seed"})
     cables = _cables(data.get("cables"), units, source)
     try:
-        return Requirements(vals["tip_angle"], vals["lumen_diameter"],
+        return Requirements(vals.get("tip_angle"), vals["lumen_diameter"],
                             SearchSpace(tuple(bounds)),  # type: ignore[arg-type]
                             (tip_load[0], tip_load[1]), vals.get("min_margin", 0.0),
                             vals.get("min_stiffness", 0.0),
-                            Optimizer(**dict(opt)), units, cables)
+                            Optimizer(**dict(opt)), units, cables,
+                            vals.get("radius_of_curvature"))
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{source}: {exc}") from None
 

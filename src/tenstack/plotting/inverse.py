@@ -91,7 +91,10 @@ def design_figure(stack: Stack, syn: Synthesis) -> Figure:
             alphas = np.array(best.alphas)
             _stack_poses(ax, stack, alphas[None, :], 1)
             _lumen(ax, stack, alphas, syn.requirements.lumen_diameter)
-            ax.set_title(f"bent to {np.degrees(best.angle):.1f} deg in its lumen")
+            ax.set_title(f"bent to {np.degrees(best.angle):.1f} deg in its lumen"
+                         if syn.requirements.radius is None else
+                         f"bent to radius {best.radius:.4g} {units.symbol('length')} "
+                         "in its lumen".replace("  ", " "))
         ax.set_xlabel(units.label("x", "length"))
         ax.set_ylabel(units.label("y", "length"))
         ax.set_aspect("equal")
