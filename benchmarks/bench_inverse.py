@@ -21,7 +21,8 @@ from tenstack import statics
 from tenstack.model.segment import Segment
 from tenstack.model.stack import Stack
 from tenstack.statics.follow import follow_path
-from tenstack.statics.reach import reach, reach_grid
+from tenstack.statics.reach import reach
+from tenstack.statics.reach_grid import reach_grid
 
 STACK = Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3)
 

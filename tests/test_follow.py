@@ -12,7 +12,7 @@ from tenstack.model.segment import Segment
 from tenstack.model.stack import Stack
 from tenstack.statics import equilibrium
 from tenstack.statics.follow import follow_path
-from tenstack.statics.reach import reach_grid
+from tenstack.statics.reach_grid import reach_grid
 
 GOOD = Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3)
 

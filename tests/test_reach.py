@@ -11,7 +11,8 @@ from tenstack.cli import main
 from tenstack.model.segment import Segment
 from tenstack.model.stack import Stack
 from tenstack.statics import equilibrium
-from tenstack.statics.reach import length_range, reach, reach_grid
+from tenstack.statics.reach import reach
+from tenstack.statics.reach_grid import length_range, reach_grid
 
 GOOD = Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3)
 LAND = 1e-9

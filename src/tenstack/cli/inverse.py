@@ -45,8 +45,10 @@ from tenstack.model.stack import segment_names
 if TYPE_CHECKING:
     from tenstack.statics import follow as follow_mod
     from tenstack.statics import reach as reach_mod
+    from tenstack.statics import reach_grid as grid_mod
 else:  # scipy and the statics load when a command runs, not at start-up
     reach_mod = lazy_module("tenstack.statics.reach")
+    grid_mod = lazy_module("tenstack.statics.reach_grid")
     follow_mod = lazy_module("tenstack.statics.follow")
 
 GridOpt = Annotated[int, typer.Option(
@@ -89,7 +91,7 @@ def reach_cmd(
     tip_force: TipForce = (0.0, 0.0),
     tip_moment: TipMoment = 0.0,
     segments: Segments = None,
-    grid: GridOpt = 16,  # statics.reach.GRID_POINTS (not imported at start-up)
+    grid: GridOpt = 16,  # statics.reach_grid.GRID_POINTS (not imported at start-up)
     max_tension: MaxTensionOpt = None,
     json: JsonFlag = False,
     *, design_: Design, springs_: SpringFlags,
@@ -205,8 +207,8 @@ def follow_cmd(
     stack = stack_of(design_, springs_, segments)
     _frictionless(design_, "follow")
     points = _read_path(path)
-    seeds = reach_mod.reach_grid(stack, md, tip_force, tip_moment, _checked_grid(grid),
-                                 max_tension)
+    seeds = grid_mod.reach_grid(stack, md, tip_force, tip_moment, _checked_grid(grid),
+                                max_tension)
     res = follow_mod.follow_path(stack, points, md, tip_force, tip_moment, grid=seeds)
     from tenstack.plotting import mpl
     from tenstack.plotting.inverse import follow_figure

@@ -40,7 +40,7 @@ if TYPE_CHECKING:
 
 #: The most path points one follow takes (each is a Newton solve on the page's request).
 MAX_PATH_POINTS = 60
-#: Seed grid of the first point's reach (:func:`tenstack.statics.reach.reach_grid`).
+#: Seed grid of the first point's reach (:func:`tenstack.statics.reach_grid.reach_grid`).
 SEED_GRID = 8
 #: The text box's start: an arc the unit-ish stack can follow.
 START_TEXT = "-0.5, 3.2\n-1.0, 2.9\n-1.5, 2.4\n-1.8, 1.8"
@@ -86,7 +86,7 @@ def path_view(design: Design, segments: int, mode: str, points: NDArray[np.float
     from tenstack.model.stack import Stack
     from tenstack.plotting import plotly as pp
     from tenstack.statics.follow import follow_path
-    from tenstack.statics.reach import reach_grid
+    from tenstack.statics.reach_grid import reach_grid
 
     stack = Stack.regular(design.segment, int(segments), design.springs)
     md: Mode = "tension" if mode == "tension" else "length"

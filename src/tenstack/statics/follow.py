@@ -29,7 +29,8 @@ from tenstack.model.stack import Stack
 from tenstack.statics.control import Mode, control_mode
 from tenstack.statics.inverse import FromState, Problem, Target, solve_commands
 from tenstack.statics.model import FloatArray, load_vector, model
-from tenstack.statics.reach import REACH_RTOL, ReachGrid, reach, reach_grid
+from tenstack.statics.reach import REACH_RTOL, reach
+from tenstack.statics.reach_grid import ReachGrid, reach_grid
 from tenstack.statics.results import ContactEvent, Equilibrium
 
 #: Halvings of one path step at most before the point is called unreachable.
@@ -103,7 +104,7 @@ def follow_path(stack: Stack, points: ArrayLike, mode: Mode = "tension",
                 grid: ReachGrid | None = None) -> PathFollow:
     """Follow the tip path ``points`` (P, 2) by continuation (module doc).
 
-    ``grid`` seeds the reach of the first point (:func:`~tenstack.statics.reach.reach_grid`).
+    ``grid`` seeds the reach of the first point (:func:`~tenstack.statics.reach_grid.reach_grid`).
     """
     path = _path(points)
     control = control_mode(mode)
