@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from tenstack.cli.cables import cables_of
+from tenstack.cli.cables import EntryOpt, FrictionOpt, cables_of
 from tenstack.cli.common import (
     Segments,
     SpringFlags,
@@ -40,15 +40,18 @@ from tenstack.cli.stack import (
 from tenstack.io.atomic import write_files
 from tenstack.io.designfile import Design
 from tenstack.io.units import Kind, Units
+from tenstack.model.cables import Cables
 from tenstack.model.stack import segment_names
 
 if TYPE_CHECKING:
     from tenstack.statics import follow as follow_mod
     from tenstack.statics import reach as reach_mod
+    from tenstack.statics import reach_friction as friction_mod
     from tenstack.statics import reach_grid as grid_mod
 else:  # scipy and the statics load when a command runs, not at start-up
     reach_mod = lazy_module("tenstack.statics.reach")
     grid_mod = lazy_module("tenstack.statics.reach_grid")
+    friction_mod = lazy_module("tenstack.statics.reach_friction")
     follow_mod = lazy_module("tenstack.statics.follow")
 
 GridOpt = Annotated[int, typer.Option(
@@ -62,12 +65,30 @@ def _fmt(v: float | None) -> str:
     return "-" if v is None else (f"{v:.10g}" if math.isfinite(v) else str(v))
 
 
-def _frictionless(design: Design, command: str) -> None:
-    """Refuse eyelet friction: the inverse Newton needs the smooth frictionless map (a
-    map with stick and slip depends on the path's history)."""
+def _frictionless_follow(design: Design) -> None:
+    """Refuse eyelet friction in follow (:func:`~tenstack.statics.follow.follow_path`)."""
     if not cables_of(design, None, None).frictionless:
-        raise typer.BadParameter(f"stack {command} does not model eyelet friction yet; give "
-                                 "a design whose [cables] friction is 0")
+        raise typer.BadParameter(
+            "stack follow does not model eyelet friction: a followed path is one drive whose "
+            "eyelets stick, slip and reverse with its history, and its continuation fits use "
+            "the frictionless Jacobian; give a design whose [cables] friction is 0")
+
+
+def _reach_cables(design: Design, friction: str | None, entry: str | None, mode: str,
+                  theta: float | None) -> Cables | None:
+    """The cables of a reach (None: frictionless); friction in tension control, (x, y)."""
+    cables = cables_of(design, friction, entry)
+    if cables.frictionless:
+        return None
+    if mode != "tension":
+        raise typer.BadParameter("stack reach with eyelet friction works in tension control "
+                                 "only (its secant fit is not verified for length control, "
+                                 "where a slack cable's command moves nothing)")
+    if theta is not None:
+        raise typer.BadParameter("stack reach with eyelet friction takes no --theta: a secant "
+                                 "fit of the kinked friction map cannot certify the "
+                                 "least-squares point of three conditions on two tensions")
+    return cables
 
 
 def _checked_grid(points: int) -> int:
@@ -93,11 +114,17 @@ def reach_cmd(
     segments: Segments = None,
     grid: GridOpt = 16,  # statics.reach_grid.GRID_POINTS (not imported at start-up)
     max_tension: MaxTensionOpt = None,
+    friction: FrictionOpt = None,
+    entry: EntryOpt = None,
     json: JsonFlag = False,
     *, design_: Design, springs_: SpringFlags,
 ) -> None:
     """The cable commands (tensions, or lengths with --mode length) that put the tip at
     a target, the pose reached from rest exactly as `stack equilibrium` reaches it.
+
+    With eyelet friction (--friction, or the design's [cables]): tension control and
+    (x, y) targets only, the tensions found by a secant (Broyden) fit on the from-rest
+    loading map with friction, seeded by the frictionless answer.
 
     Several commands can reach one target (a cable slack, or both pulling): the
     default answer is the stable, feasible one with the smallest largest tension
@@ -112,12 +139,18 @@ def reach_cmd(
     check_numbers("--max-tension", max_tension)
     stack = stack_of(design_, springs_, segments)
     point = (*target, theta) if theta is not None else target
-    _frictionless(design_, "reach")
-    res = reach_mod.reach(stack, point, md, tip_force, tip_moment,
-                          points=_checked_grid(grid), max_tension=max_tension)
+    cables = _reach_cables(design_, friction, entry, md, theta)
+    if cables is None:
+        res = reach_mod.reach(stack, point, md, tip_force, tip_moment,
+                              points=_checked_grid(grid), max_tension=max_tension)
+    else:
+        res = friction_mod.reach_with_friction(stack, point, cables, tip_force, tip_moment,
+                                               points=_checked_grid(grid),
+                                               max_tension=max_tension)
     units = design_units(design_)
     if json:
-        emit_json(res.to_dict(every=all_) | {"units": units.to_dict()})
+        emit_json(res.to_dict(every=all_) | {"units": units.to_dict(), "friction": (
+            cables or Cables()).to_table()})
         return
     word = units.label("tensions", "force") if md == "tension" else \
         units.label("commanded lengths", "length")
@@ -137,8 +170,11 @@ def reach_cmd(
     typer.echo(("reached: " if res.reached else "not reached: ") + res.reason)
     if res.best is not None:
         flag = "--tensions" if md == "tension" else "--lengths"
+        mus = "" if cables is None else " --friction " + ",".join(
+            map(repr, cables.friction if isinstance(cables.friction, tuple)
+                else (cables.friction,))) + ("" if entry is None else f" --entry {entry}")
         typer.echo(f"check: tenstack stack equilibrium {flag} "
-                   + " ".join(f"{v:.17g}" for v in res.best.commands))
+                   + " ".join(f"{v:.17g}" for v in res.best.commands) + mus)
 
 
 def _read_path(path: Path) -> Any:
@@ -205,7 +241,7 @@ def follow_cmd(
     check_numbers("--tip-moment", tip_moment)
     check_numbers("--max-tension", max_tension)
     stack = stack_of(design_, springs_, segments)
-    _frictionless(design_, "follow")
+    _frictionless_follow(design_)
     points = _read_path(path)
     seeds = grid_mod.reach_grid(stack, md, tip_force, tip_moment, _checked_grid(grid),
                                 max_tension)

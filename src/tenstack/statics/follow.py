@@ -104,7 +104,15 @@ def follow_path(stack: Stack, points: ArrayLike, mode: Mode = "tension",
                 grid: ReachGrid | None = None) -> PathFollow:
     """Follow the tip path ``points`` (P, 2) by continuation (module doc).
 
-    ``grid`` seeds the reach of the first point (:func:`~tenstack.statics.reach_grid.reach_grid`).
+    ``grid`` seeds the reach of the first point
+    (:func:`~tenstack.statics.reach_grid.reach_grid`).
+
+    Frictionless eyelets only: with friction a followed path is one drive whose
+    eyelets stick, slip and reverse with its history (not the from-rest map of
+    :mod:`~tenstack.statics.reach_friction`), and each step's fit continues the
+    frictionless equilibrium with the frictionless Jacobian
+    (:class:`~tenstack.statics.inverse.FromState`); ``tenstack stack follow``
+    refuses a design with friction.
     """
     path = _path(points)
     control = control_mode(mode)

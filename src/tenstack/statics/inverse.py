@@ -33,6 +33,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from tenstack.model.cables import Cables
 from tenstack.model.stack import Stack
 from tenstack.statics.command import Command
 from tenstack.statics.continuation import Tracker
@@ -67,14 +68,19 @@ class Outcome:
 class Problem:
     """The stack, how its cables are driven and its tip load: what every forward map shares.
 
-    Frictionless eyelets: with friction the forward map depends on the stick/slip
-    history and is not smooth, which this Newton does not handle (not yet).
+    ``cables`` with eyelet friction: :class:`FromRest` then gives the equilibrium
+    of the loading path from rest (:func:`~tenstack.statics.equilibrium` with
+    ``cables``), a map that kinks where an eyelet sticks or slips; the exact
+    Jacobian (:func:`tip_jacobian`) and :class:`FromState` are the frictionless
+    model's only, so a fit with friction is a secant one
+    (:mod:`~tenstack.statics.reach_friction`).
     """
 
     stack: Stack
     mode: Mode
     tip_force: tuple[float, float] = (0.0, 0.0)
     tip_moment: float = 0.0
+    cables: Cables | None = None
 
     @property
     def control(self) -> ControlMode:
@@ -99,7 +105,8 @@ class FromRest:
         p = self.problem
         v = tuple(float(x) for x in u)
         tensions, lengths = (v, None) if p.mode == "tension" else (None, v)
-        eq = equilibrium(p.stack, tensions, lengths, p.tip_force, p.tip_moment)
+        eq = equilibrium(p.stack, tensions, lengths, p.tip_force, p.tip_moment,
+                         cables=p.cables)
         if not eq.success:
             return Outcome(None, (), eq.reason)
         return Outcome(eq)

@@ -139,7 +139,7 @@ class Reach:
         return base
 
 
-def _target(stack: Stack, target: ArrayLike) -> Target:
+def target_of(stack: Stack, target: ArrayLike) -> Target:
     t = np.asarray(target, dtype=float).reshape(-1)
     if t.shape not in ((2,), (3,)) or not np.all(np.isfinite(t)):
         raise ValueError(f"target must be 2 or 3 finite numbers (x, y[, theta]), got {target!r}")
@@ -156,7 +156,7 @@ def reach(stack: Stack, target: ArrayLike, mode: Mode = "tension",
     ``grid`` (from :func:`reach_grid` for the same stack, mode and load) is
     reused when given; otherwise one of ``points`` x ``points`` is sampled.
     """
-    t = _target(stack, target)
+    t = target_of(stack, target)
     if grid is None:
         grid = reach_grid(stack, mode, tip_force, tip_moment, points, max_tension)
     else:
@@ -183,19 +183,23 @@ def reach(stack: Stack, target: ArrayLike, mode: Mode = "tension",
         fit = _fit(problem, t, u0, tau0, grid, forward)
         if fit is not None:
             fits.append(fit)
-    sols = _solutions(t, fits, tol)
+    return answer(t, problem.mode, solutions(t, fits, tol), tol)
+
+
+def answer(t: Target, mode: Mode, sols: Sequence[ReachSolution], tol: float) -> Reach:
+    """The :class:`Reach` of ranked solutions (:func:`solutions`): the best that reaches,
+    else the nearest point found."""
     reached = [s for s in sols if s.reached]
     if reached:
         best = reached[0]
         why = (f"{len(reached)} command(s) reach the target; chosen: the stable, feasible one "
                "with the smallest largest tension")
-        return Reach(t.point, problem.mode, True, best, tuple(reached), best.distance, tol, why,
-                     t.ell)
+        return Reach(t.point, mode, True, best, tuple(reached), best.distance, tol, why, t.ell)
     near = min(sols, key=lambda s: (s.distance, s.commands), default=None)
     if near is None:
-        return Reach(t.point, problem.mode, False, None, (), math.inf, tol,
+        return Reach(t.point, mode, False, None, (), math.inf, tol,
                      "no command of the grid has an equilibrium", t.ell)
-    return Reach(t.point, problem.mode, False, near, (), near.distance, tol,
+    return Reach(t.point, mode, False, near, (), near.distance, tol,
                  f"unreachable: the nearest reachable point found is {near.distance:.6g} away",
                  t.ell)
 
@@ -259,7 +263,7 @@ def _covers(fit: Fit, u0: FloatArray, scale: float) -> bool:
     return float(np.abs(fit.u - u0).max()) <= 1e-6 * scale
 
 
-def _solutions(t: Target, fits: Sequence[Fit], tol: float) -> list[ReachSolution]:
+def solutions(t: Target, fits: Sequence[Fit], tol: float) -> list[ReachSolution]:
     """Distinct poses, each with its command of smallest largest tension, ordered:
     reached first, then by largest tension, then by command."""
     out: list[ReachSolution] = []
