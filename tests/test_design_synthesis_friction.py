@@ -14,32 +14,13 @@ from tenstack.io.designfile import load_design, stack_from_table
 from tenstack.io.requirements import load_requirements
 from tenstack.model.cables import Cables
 from tenstack.statics import compliance, equilibrium
+from test_design_synthesis import SMALL as BASE
 
-SMALL = """
-units = { length = "mm", force = "N", angle = "deg" }
-[requirements]
-tip_angle = 60
-lumen_diameter = 30
-tip_load = [0.0, -0.2]
-min_margin = 0.01
-min_stiffness = 0.05
-[cables]
+CABLES = """[cables]
 friction = 0.15
 entry = 10               # deg, the file's angle unit
-[search]
-l1 = [4.0, 10.0]
-h1 = [0.0, 3.0]
-h2 = [3.0, 10.0]
-h3 = [0.0, 3.0]
-lambda = [0.8, 1.0]
-k = [0.1, 1.0]
-free_length_ratio = [0.3, 0.6]
-segments = [2, 3]
-[optimizer]
-population = 8
-generations = 2
-seed = 3
 """
+SMALL = BASE.replace("[search]", CABLES + "[search]")
 
 
 @pytest.fixture(scope="module")
@@ -107,8 +88,7 @@ def test_friction_raises_the_tension_of_the_same_design(run):
 ])
 def test_bad_cables_tables_are_one_line(tmp_path, capsys, text, message):
     path = tmp_path / "r.toml"
-    body = SMALL.replace("[cables]\nfriction = 0.15\nentry = 10               # deg, the file's "
-                         "angle unit\n", text)
+    body = SMALL.replace(CABLES, text)
     assert body != SMALL
     path.write_text(body)
     assert main(["design", str(path), "--out", str(tmp_path / "x")]) == 2

@@ -11,28 +11,9 @@ from tenstack.design.synthesis import lumen_excess
 from tenstack.io.designfile import load_design, stack_from_table
 from tenstack.io.requirements import load_requirements
 from tenstack.statics import curvature
+from test_design_synthesis import SMALL as BASE
 
-SMALL = """
-units = { length = "mm", force = "N", angle = "deg" }
-[requirements]
-radius_of_curvature = "2.5 cm"
-lumen_diameter = 30
-tip_load = [0.0, -0.2]
-min_margin = 0.01
-[search]
-l1 = [4.0, 10.0]
-h1 = [0.0, 3.0]
-h2 = [3.0, 10.0]
-h3 = [0.0, 3.0]
-lambda = [0.8, 1.0]
-k = [0.1, 1.0]
-free_length_ratio = [0.3, 0.6]
-segments = [2, 3]
-[optimizer]
-population = 8
-generations = 2
-seed = 3
-"""
+SMALL = BASE.replace("tip_angle = 60", 'radius_of_curvature = "2.5 cm"')
 
 
 def test_chosen_design_rechecked_bends_to_the_radius(tmp_path, capsys):
