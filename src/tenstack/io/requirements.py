@@ -24,8 +24,14 @@ a ``[cables]`` table with the design file's keys and validation: ``friction``
 mu, one or a list per eyelet base first, and ``entry``; the entry angle is in
 the file's angle unit like every angle here, radians in the API): the pose is
 then the one reached by loading from rest through the eyelets
-(:func:`~tenstack.statics.equilibrium` with ``cables``), and the actuator
-force the tension at the actuator, before the base eyelet;
+(:func:`~tenstack.statics.equilibrium` with ``cables``), the actuator force
+the tension at the actuator, before the base eyelet, and the margin that
+equilibrium's (with friction: the symmetric part of its Jacobian on the
+tangent space of sticking eyelets, taut cables and contacts, Hill's
+second-order work, :mod:`tenstack.statics`). The tip stiffness stays
+:func:`~tenstack.statics.compliance`'s: the frictionless one at that pose
+with the actuator tensions held (eyelets sliding freely under the further
+force; their stick/slip response to it is not modelled);
 
 and what may vary (:class:`SearchSpace`): bounds of l1, h1, h2, h3, the taper
 lambda = l2 / l1 (:meth:`~tenstack.model.stack.Stack.regular`), the spring
