@@ -22,7 +22,8 @@ tau -> theta is then the loading branch through slipping and sticking eyelets,
 monotone and continuous but not smooth where an eyelet changes state, so tau*
 is found by bracketing only (no derivative is used), and the design file gets
 the ``[cables]`` table. At that pose: the lumen
-(:func:`lumen_excess`), the stability margin, feasibility (contacts, clearance)
+(:func:`~tenstack.design.bending.lumen_excess`), the stability margin,
+feasibility (contacts, clearance)
 and the tip compliance (:func:`~tenstack.statics.compliance`).
 
 The search is multi-objective -- actuator force, compliance against the tip
@@ -41,17 +42,16 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from tenstack.design.backends import Backend, map_ordered
+from tenstack.design.bending import bend_of, bent_enough, lumen_excess, radius_of
 from tenstack.io.designfile import Design, dump_design
 from tenstack.io.requirements import VARIABLES, Requirements
-from tenstack.kinematics.bodies import stack_bodies
 from tenstack.model.cables import Cables
 from tenstack.model.segment import Segment
 from tenstack.model.springs import Springs
 from tenstack.model.stack import Stack
-from tenstack.statics import compliance, curvature, equilibrium, model, trajectory
+from tenstack.statics import compliance, equilibrium, model, trajectory
 from tenstack.statics.results import Equilibrium
 
 #: Samples of the tension ramp that brackets tau*.
@@ -68,33 +68,6 @@ def stack_for(x: Sequence[float]) -> Stack:
     l1, h1, h2, h3, lam, k, ratio, n = (float(v) for v in x)
     seg = Segment(h1, h2, h3, l1, lam * l1)
     return Stack.regular(seg, round(n), Springs(k, k, ratio))
-
-
-def lumen_excess(stack: Stack, alphas: ArrayLike, tip: ArrayLike, diameter: float) -> float:
-    """How far the body leaves the lumen (<= 0: inside, exactly).
-
-    The lumen is the tube of ``diameter`` around the circular arc tangent to the
-    base axis at the base centre through the tip position (straight when the tip
-    is on the axis). The distance to the arc's circle is convex along a straight
-    edge, so its largest excess over an edge is at an end and the inner one at
-    the edge's point nearest the centre: both exact.
-    """
-    bodies = stack_bodies(stack)
-    pos = bodies.positions(np.asarray(alphas, dtype=float))
-    p, q = pos[bodies.edges[:, 0]], pos[bodies.edges[:, 1]]
-    r = 0.5 * diameter
-    px, py = (float(v) for v in np.asarray(tip, dtype=float)[:2])
-    size = model(stack).size
-    if abs(px) <= 1e-12 * size:  # straight: the tube is |x| <= r
-        return float(max(np.abs(p[:, 0]).max(), np.abs(q[:, 0]).max()) - r)
-    cx = (px * px + py * py) / (2.0 * px)
-    c, R = np.array([cx, 0.0]), abs(cx)
-    far = np.maximum(np.linalg.norm(p - c, axis=1), np.linalg.norm(q - c, axis=1))
-    d = q - p
-    t = np.clip(np.einsum("ij,ij->i", c - p, d) / np.maximum(np.einsum("ij,ij->i", d, d),
-                                                             1e-300), 0.0, 1.0)
-    near = np.linalg.norm(p + t[:, None] * d - c, axis=1)
-    return float(max((far - R).max(), (R - near).max()) - r)
 
 
 @dataclass(frozen=True)
@@ -191,51 +164,24 @@ def evaluate(req: Requirements, x: Sequence[float]) -> Candidate:
             return _failed(xs, math.nan, length, why)
         i = int(np.nanargmax(np.where(good, theta, np.nan)))
         return _failed(xs, abs(float(ramp.tips[i, 2])), length, why,
-                       _radius(stack, ramp.alphas[i]))
+                       radius_of(stack, ramp.alphas[i]))
     w = (req.bend - theta[k - 1]) / (theta[k] - theta[k - 1])
     tau = float(taus[k - 1] + w * (taus[k] - taus[k - 1]))
     tau = _refine(stack, req, tau, (float(taus[k - 1]), float(taus[k])))
     eq = _bent(stack, tau, req)
     if not eq.success:
         return _failed(xs, math.nan, length, eq.reason)
-    angle, radius = abs(float(eq.tip[2])), _radius(stack, eq.alphas)
+    angle, radius = abs(float(eq.tip[2])), radius_of(stack, eq.alphas)
     lumen = lumen_excess(stack, eq.alphas, eq.tip, req.lumen_diameter)
     comp = compliance(stack, eq)
     cxy = float(np.linalg.norm(comp.compliance[:2, :2], 2)) if comp.success else math.inf
-    meets = bool(eq.stable and eq.feasible and _bent_enough(req, angle, radius)
+    meets = bool(eq.stable and eq.feasible and bent_enough(req, angle, radius)
                  and lumen <= 0 and eq.min_eigenvalue >= req.min_margin
                  and _stiffness_short(req, cxy) <= 0)
     why = "meets every requirement" if meets else _why(req, eq, angle, radius, lumen, cxy)
     return Candidate(xs, tau, angle, lumen, float(eq.min_eigenvalue), cxy, length,
                      bool(eq.feasible), meets, why, tuple(float(a) for a in eq.alphas),
                      radius)
-
-
-def bend_of(req: Requirements, stack: Stack, alphas: ArrayLike, tips: ArrayLike,
-            ok: ArrayLike | None = None) -> np.ndarray:
-    """The bend ``req`` measures at poses (batch): the tip angle |theta_tip| or, with a
-    required radius, the curvature |kappa| of :func:`~tenstack.statics.curvature`;
-    NaN where ``ok`` is False (no equilibrium there)."""
-    a = np.atleast_2d(np.asarray(alphas, dtype=float))
-    t = np.atleast_2d(np.asarray(tips, dtype=float))
-    keep = np.ones(len(a), bool) if ok is None else np.asarray(ok, bool).reshape(-1)
-    keep = keep & np.isfinite(a).all(axis=1) & np.isfinite(t).all(axis=1)
-    out = np.full(len(a), np.nan)
-    if req.tip_angle is not None:
-        out[keep] = np.abs(t[keep, 2])
-    elif keep.any():
-        out[keep] = np.abs(curvature(stack, a[keep]).curvature)
-    return out
-
-
-def _radius(stack: Stack, alphas: ArrayLike) -> float:
-    return float(curvature(stack, np.asarray(alphas, dtype=float)).radius)
-
-
-def _bent_enough(req: Requirements, angle: float, radius: float) -> bool:
-    if req.tip_angle is not None:
-        return angle >= req.tip_angle - 1e-9
-    return req.radius is not None and radius <= req.radius * (1.0 + 1e-9)
 
 
 def _stiffness_short(req: Requirements, compliance: float) -> float:
@@ -252,7 +198,7 @@ def _why(req: Requirements, eq: Equilibrium, angle: float, radius: float, lumen:
         out.append("unstable")
     if not eq.feasible:
         out.append("infeasible (bodies through each other)")
-    if not _bent_enough(req, angle, radius):
+    if not bent_enough(req, angle, radius):
         out.append(f"tip angle {angle:.6g} < {req.bend:.6g} rad" if req.tip_angle is not None
                    else f"radius of curvature {radius:.6g} > {req.radius!r}")
     if lumen > 0:

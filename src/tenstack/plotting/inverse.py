@@ -103,7 +103,7 @@ def design_figure(stack: Stack, syn: Synthesis) -> Figure:
 
 
 def _lumen(ax: Axes, stack: Stack, alphas: np.ndarray, diameter: float) -> None:
-    """The lumen's walls and centreline (:func:`~tenstack.design.synthesis.lumen_excess`)."""
+    """The lumen's walls and centreline (:func:`~tenstack.design.bending.lumen_excess`)."""
     from tenstack.kinematics.chain import world_points
 
     tip = world_points(stack, alphas)[-1]["d0"]
