@@ -14,9 +14,16 @@ the left cable pulls from rest with the tip load applied, exactly as
 :func:`~tenstack.statics.equilibrium` drives it; the tension tau* at which the
 tip angle reaches the requirement is found on one continuation
 (:func:`~tenstack.statics.trajectory`) and then refined on the from-rest map
-itself (secant steps on :func:`~tenstack.statics.equilibrium`), so the claims
-hold for the command the design file reports. At that pose: the lumen
-(:func:`lumen_excess`), the stability margin, feasibility (contacts, clearance)
+itself (regula falsi safeguarded by bisection on
+:func:`~tenstack.statics.equilibrium`), so the claims hold for the command the
+design file reports. With eyelet friction (the requirement file's
+``[cables]``) both the ramp and the refinement run with it: the from-rest map
+tau -> theta is then the loading branch through slipping and sticking eyelets,
+monotone and continuous but not smooth where an eyelet changes state, so tau*
+is found by bracketing only (no derivative is used), and the design file gets
+the ``[cables]`` table. At that pose: the lumen
+(:func:`~tenstack.design.bending.lumen_excess`), the stability margin,
+feasibility (contacts, clearance)
 and the tip compliance (:func:`~tenstack.statics.compliance`).
 
 The search is multi-objective -- actuator force, compliance against the tip
@@ -35,12 +42,12 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from tenstack.design.backends import Backend, map_ordered
+from tenstack.design.bending import bend_of, bent_enough, lumen_excess, radius_of
 from tenstack.io.designfile import Design, dump_design
 from tenstack.io.requirements import VARIABLES, Requirements
-from tenstack.kinematics.bodies import stack_bodies
+from tenstack.model.cables import Cables
 from tenstack.model.segment import Segment
 from tenstack.model.springs import Springs
 from tenstack.model.stack import Stack
@@ -63,39 +70,14 @@ def stack_for(x: Sequence[float]) -> Stack:
     return Stack.regular(seg, round(n), Springs(k, k, ratio))
 
 
-def lumen_excess(stack: Stack, alphas: ArrayLike, tip: ArrayLike, diameter: float) -> float:
-    """How far the body leaves the lumen (<= 0: inside, exactly).
-
-    The lumen is the tube of ``diameter`` around the circular arc tangent to the
-    base axis at the base centre through the tip position (straight when the tip
-    is on the axis). The distance to the arc's circle is convex along a straight
-    edge, so its largest excess over an edge is at an end and the inner one at
-    the edge's point nearest the centre: both exact.
-    """
-    bodies = stack_bodies(stack)
-    pos = bodies.positions(np.asarray(alphas, dtype=float))
-    p, q = pos[bodies.edges[:, 0]], pos[bodies.edges[:, 1]]
-    r = 0.5 * diameter
-    px, py = (float(v) for v in np.asarray(tip, dtype=float)[:2])
-    size = model(stack).size
-    if abs(px) <= 1e-12 * size:  # straight: the tube is |x| <= r
-        return float(max(np.abs(p[:, 0]).max(), np.abs(q[:, 0]).max()) - r)
-    cx = (px * px + py * py) / (2.0 * px)
-    c, R = np.array([cx, 0.0]), abs(cx)
-    far = np.maximum(np.linalg.norm(p - c, axis=1), np.linalg.norm(q - c, axis=1))
-    d = q - p
-    t = np.clip(np.einsum("ij,ij->i", c - p, d) / np.maximum(np.einsum("ij,ij->i", d, d),
-                                                             1e-300), 0.0, 1.0)
-    near = np.linalg.norm(p + t[:, None] * d - c, axis=1)
-    return float(max((far - R).max(), (R - near).max()) - r)
-
-
 @dataclass(frozen=True)
 class Candidate:
     """One design judged against the requirements (:func:`evaluate`).
 
-    ``tension`` tau* (NaN: the angle is not reached stably), ``angle`` the tip
-    angle reached (at tau*, else the largest on the ramp), ``lumen`` the excess
+    ``tension`` tau* (NaN: the bend is not reached stably), ``angle`` the tip
+    angle reached and ``radius`` the radius of curvature
+    (:func:`~tenstack.statics.curvature`) (at tau*, else the largest bend on
+    the ramp), ``lumen`` the excess
     of :func:`lumen_excess`, ``margin`` the smallest Hessian eigenvalue,
     ``compliance`` the largest tip deflection per unit force (2-norm of the
     force block of C), ``length`` the home height; ``meets`` every requirement.
@@ -112,6 +94,7 @@ class Candidate:
     meets: bool
     reason: str
     alphas: tuple[float, ...] = ()
+    radius: float = math.nan
 
     def objectives(self) -> tuple[float, float, float, float]:
         """(force, compliance, -margin, length), all minimised; a failed design is worst."""
@@ -120,9 +103,13 @@ class Candidate:
         return (self.tension, self.compliance, -self.margin, self.length)
 
     def violations(self, req: Requirements) -> tuple[float, float, float, float]:
-        """(angle short, lumen excess, margin short, compliance beyond 1 / min_stiffness
-        per unit of it), each <= 0 when met (pymoo's G)."""
-        short = req.tip_angle - self.angle if math.isfinite(self.angle) else req.tip_angle
+        """(bend short: angle [rad] or 1 - required / reached radius, lumen excess,
+        margin short, compliance beyond 1 / min_stiffness per unit of it), each <= 0
+        when met (pymoo's G)."""
+        if req.tip_angle is not None:
+            short = req.tip_angle - self.angle if math.isfinite(self.angle) else req.tip_angle
+        else:
+            short = 1.0 - req.bend * self.radius if math.isfinite(self.radius) else 1.0
         return (short, self.lumen if math.isfinite(self.lumen) else 1e30,
                 req.min_margin - self.margin if math.isfinite(self.margin) else 1e30,
                 _stiffness_short(req, self.compliance))
@@ -132,6 +119,7 @@ class Candidate:
         return {"design": {k: (round(v) if k == "segments" else v) for k, v in
                            names.items()},
                 "tension": _num(self.tension), "tip_angle": _num(self.angle),
+                "radius_of_curvature": _num(self.radius),
                 "lumen_excess": _num(self.lumen), "margin": _num(self.margin),
                 "compliance": _num(self.compliance),
                 "stiffness": _num(1.0 / self.compliance if self.compliance > 0 else math.inf),
@@ -143,8 +131,9 @@ def _num(v: float) -> float | None:
     return float(v) if math.isfinite(v) else None
 
 
-def _bent(stack: Stack, tau: float, load: tuple[float, float]) -> Equilibrium:
-    return equilibrium(stack, tensions=(tau, 0.0), tip_force=load)
+def _bent(stack: Stack, tau: float, req: Requirements) -> Equilibrium:
+    return equilibrium(stack, tensions=(tau, 0.0), tip_force=req.tip_load,
+                       cables=req.friction)
 
 
 def evaluate(req: Requirements, x: Sequence[float]) -> Candidate:
@@ -160,34 +149,39 @@ def evaluate(req: Requirements, x: Sequence[float]) -> Candidate:
     top = RAMP_SPAN * m.stiffness * float(np.sum(m.home_lengths))
     taus = np.linspace(0.0, top, RAMP_SAMPLES)
     ramp = trajectory(stack, np.column_stack([taus, np.zeros_like(taus)]), "tension",
-                      req.tip_load, resume=False)
-    theta = np.abs(ramp.tips[:, 2])
+                      req.tip_load, resume=False, cables=req.friction)
     good = ramp.ok & ramp.stable & ramp.feasible
+    theta = bend_of(req, stack, ramp.alphas, ramp.tips, good)
     k = 0
-    while k < len(taus) and good[k] and theta[k] < req.tip_angle:
+    while k < len(taus) and good[k] and theta[k] < req.bend:
         k += 1
     if k == len(taus) or not good[k] or k == 0 or any(s.step <= k for s in ramp.snaps):
-        best = float(np.nanmax(np.where(good, theta, np.nan))) if good.any() else math.nan
-        why = ("the tip angle is not reached stably on the way (a snap-through, contact "
+        what = "tip angle" if req.tip_angle is not None else "radius of curvature"
+        why = (f"the {what} is not reached stably on the way (a snap-through, contact "
                "or instability first)" if k < len(taus) else
-               f"the tip angle is not reached below tension {top:.6g}")
-        return _failed(xs, best, length, why)
-    w = (req.tip_angle - theta[k - 1]) / (theta[k] - theta[k - 1])
+               f"the {what} is not reached below tension {top:.6g}")
+        if not good.any():
+            return _failed(xs, math.nan, length, why)
+        i = int(np.nanargmax(np.where(good, theta, np.nan)))
+        return _failed(xs, abs(float(ramp.tips[i, 2])), length, why,
+                       radius_of(stack, ramp.alphas[i]))
+    w = (req.bend - theta[k - 1]) / (theta[k] - theta[k - 1])
     tau = float(taus[k - 1] + w * (taus[k] - taus[k - 1]))
     tau = _refine(stack, req, tau, (float(taus[k - 1]), float(taus[k])))
-    eq = _bent(stack, tau, req.tip_load)
+    eq = _bent(stack, tau, req)
     if not eq.success:
         return _failed(xs, math.nan, length, eq.reason)
-    angle = abs(float(eq.tip[2]))
+    angle, radius = abs(float(eq.tip[2])), radius_of(stack, eq.alphas)
     lumen = lumen_excess(stack, eq.alphas, eq.tip, req.lumen_diameter)
     comp = compliance(stack, eq)
     cxy = float(np.linalg.norm(comp.compliance[:2, :2], 2)) if comp.success else math.inf
-    meets = bool(eq.stable and eq.feasible and angle >= req.tip_angle - 1e-9
+    meets = bool(eq.stable and eq.feasible and bent_enough(req, angle, radius)
                  and lumen <= 0 and eq.min_eigenvalue >= req.min_margin
                  and _stiffness_short(req, cxy) <= 0)
-    why = "meets every requirement" if meets else _why(req, eq, angle, lumen, cxy)
+    why = "meets every requirement" if meets else _why(req, eq, angle, radius, lumen, cxy)
     return Candidate(xs, tau, angle, lumen, float(eq.min_eigenvalue), cxy, length,
-                     bool(eq.feasible), meets, why, tuple(float(a) for a in eq.alphas))
+                     bool(eq.feasible), meets, why, tuple(float(a) for a in eq.alphas),
+                     radius)
 
 
 def _stiffness_short(req: Requirements, compliance: float) -> float:
@@ -197,14 +191,16 @@ def _stiffness_short(req: Requirements, compliance: float) -> float:
     return compliance * req.min_stiffness - 1.0 if math.isfinite(compliance) else 1e30
 
 
-def _why(req: Requirements, eq: Equilibrium, angle: float, lumen: float, cxy: float) -> str:
+def _why(req: Requirements, eq: Equilibrium, angle: float, radius: float, lumen: float,
+         cxy: float) -> str:
     out = []
     if not eq.stable:
         out.append("unstable")
     if not eq.feasible:
         out.append("infeasible (bodies through each other)")
-    if angle < req.tip_angle - 1e-9:
-        out.append(f"tip angle {angle:.6g} < {req.tip_angle:.6g} rad")
+    if not bent_enough(req, angle, radius):
+        out.append(f"tip angle {angle:.6g} < {req.bend:.6g} rad" if req.tip_angle is not None
+                   else f"radius of curvature {radius:.6g} > {req.radius!r}")
     if lumen > 0:
         out.append(f"leaves the lumen by {lumen:.6g}")
     if eq.min_eigenvalue < req.min_margin:
@@ -215,14 +211,20 @@ def _why(req: Requirements, eq: Equilibrium, angle: float, lumen: float, cxy: fl
 
 
 def _refine(stack: Stack, req: Requirements, tau: float, bracket: tuple[float, float]) -> float:
-    """tau with |theta(tau)| = tip_angle on the from-rest map, to :data:`ANGLE_TOL`:
+    """tau with |theta(tau)| = tip_angle on the from-rest map, to :data:`ANGLE_TOL`
+    (or |kappa(tau)| = 1 / radius to :data:`ANGLE_TOL` relative, :func:`bend_of`):
     regula falsi (Illinois) in the ramp's bracket, widened to [0, hi] where the
-    from-rest map already reaches the angle at its low end; it ends on the side
-    that reaches the angle."""
+    from-rest map already reaches the angle at its low end. With eyelet friction
+    a bisection replaces the step whenever two steps have not halved the
+    bracket (a kink of the map, where an eyelet sticks or slips, must not stall
+    it; the frictionless map is smooth there and keeps its steps); it ends on
+    the side that reaches the angle."""
 
     def f(t: float) -> float:
-        eq = _bent(stack, t, req.tip_load)
-        return abs(float(eq.tip[2])) - req.tip_angle if eq.success else math.nan
+        eq = _bent(stack, t, req)
+        if not eq.success:
+            return math.nan
+        return float(bend_of(req, stack, eq.alphas, eq.tip)[0]) - req.bend
 
     lo, hi = bracket
     f_lo, f_hi = f(lo), f(hi)
@@ -231,10 +233,13 @@ def _refine(stack: Stack, req: Requirements, tau: float, bracket: tuple[float, f
     if not (f_lo < 0 <= f_hi):
         return hi
     side, reached = 0, f_hi
+    widths, kinked = [hi - lo, hi - lo], req.friction is not None
+    tol = ANGLE_TOL if req.tip_angle is not None else ANGLE_TOL * req.bend
     for _ in range(REFINE_STEPS):
         t = hi - f_hi * (hi - lo) / (f_hi - f_lo)
-        if not lo < t < hi:
+        if not lo < t < hi or (kinked and hi - lo > 0.5 * widths[-2]):
             t = 0.5 * (lo + hi)
+        widths.append(hi - lo)
         ft = f(t)
         if not math.isfinite(ft):
             return hi
@@ -248,14 +253,15 @@ def _refine(stack: Stack, req: Requirements, tau: float, bracket: tuple[float, f
             if side == -1:
                 f_hi *= 0.5
             side = -1
-        if reached <= ANGLE_TOL or hi - lo <= 4e-16 * hi:
+        if reached <= tol or hi - lo <= 4e-16 * hi:
             break
     return hi
 
 
-def _failed(x: tuple[float, ...], angle: float, length: float, why: str) -> Candidate:
+def _failed(x: tuple[float, ...], angle: float, length: float, why: str,
+            radius: float = math.nan) -> Candidate:
     return Candidate(x, math.nan, angle, math.nan, math.nan, math.inf, length, False, False,
-                     why)
+                     why, (), radius)
 
 
 def _evaluate_rows(req: Requirements, rows: tuple[tuple[float, ...], ...]) -> list[Candidate]:
@@ -349,6 +355,8 @@ def chosen_design(syn: Synthesis) -> Design:
     units = syn.requirements.units
     if not units.dimensionless:
         extra["units"] = {"length": units.length, "force": units.force}
+    if syn.requirements.cables != Cables():
+        extra["cables"] = syn.requirements.cables.to_table()
     return Design(stack.segments[0], Springs(k, k, ratio), extra)
 
 
@@ -362,5 +370,11 @@ def check_command(syn: Synthesis, path: str) -> str:
     if syn.best is None:
         raise ValueError("no design meets the requirements")
     fx, fy = syn.requirements.tip_load
-    return (f"tenstack stack equilibrium --design {path} --tensions {syn.best.tension!r} 0 "
-            f"--tip-force {fx!r} {fy!r}")
+    cmd = (f"tenstack stack equilibrium --design {path} --tensions {syn.best.tension!r} 0 "
+           f"--tip-force {fx!r} {fy!r}")
+    cables = syn.requirements.friction
+    if cables is not None:  # in the design file too; stated so the check reads it
+        mus = cables.friction
+        cmd += " --friction " + (",".join(repr(v) for v in mus) if isinstance(mus, tuple)
+                                 else repr(mus))
+    return cmd

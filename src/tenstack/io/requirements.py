@@ -4,6 +4,10 @@ A :class:`Requirements` says what the designed stack must achieve, bent by
 one cable pulling from rest (tension control, the paper's sec. 6):
 
 * ``tip_angle`` [rad]: the tip turns at least this far, theta_tip = 2 sum alpha;
+  or instead ``radius_of_curvature``: the stack bends at least this tightly,
+  its radius of curvature (:func:`~tenstack.statics.curvature`: the
+  least-squares circle through the base centre and every plate centre d0; two
+  segments at least, one segment's two centres fit no circle) at most this;
 * ``lumen_diameter``: its whole body (every edge of every body,
   :mod:`tenstack.kinematics.bodies`) stays inside a tube of this diameter
   around the bent centreline -- the circular arc tangent to the base axis at
@@ -14,6 +18,20 @@ one cable pulling from rest (tension control, the paper's sec. 6):
   units: force x length) and at least ``min_stiffness`` against a further tip
   force there (1 / the largest tip deflection per unit force, cable tensions
   held: :func:`~tenstack.statics.compliance`);
+
+with the eyelet friction of ``cables`` (:class:`~tenstack.model.cables.Cables`,
+a ``[cables]`` table with the design file's keys and validation: ``friction``
+mu, one or a list per eyelet base first, and ``entry``; the entry angle is in
+the file's angle unit like every angle here, radians in the API): the pose is
+then the one reached by loading from rest through the eyelets
+(:func:`~tenstack.statics.equilibrium` with ``cables``), the actuator force
+the tension at the actuator, before the base eyelet, and the margin that
+equilibrium's (with friction: the symmetric part of its Jacobian on the
+tangent space of sticking eyelets, taut cables and contacts, Hill's
+second-order work, :mod:`tenstack.statics`). The tip stiffness stays
+:func:`~tenstack.statics.compliance`'s: the frictionless one at that pose
+with the actuator tensions held (eyelets sliding freely under the further
+force; their stick/slip response to it is not modelled);
 
 and what may vary (:class:`SearchSpace`): bounds of l1, h1, h2, h3, the taper
 lambda = l2 / l1 (:meth:`~tenstack.model.stack.Stack.regular`), the spring
@@ -32,6 +50,7 @@ from typing import Any
 from tenstack.io.designfile import loads_toml
 from tenstack.io.textfile import read_small_text
 from tenstack.io.units import Kind, Units, parse_units
+from tenstack.model.cables import FIRST_PIECE, Cables, cables_from_table
 
 #: The design variables, in the order of a search vector (segments last).
 VARIABLES = ("l1", "h1", "h2", "h3", "lambda", "k", "free_length_ratio", "segments")
@@ -86,7 +105,7 @@ class Optimizer:
 class Requirements:
     """What the designed stack must do, and where to look (module doc)."""
 
-    tip_angle: float
+    tip_angle: float | None
     lumen_diameter: float
     search: SearchSpace
     tip_load: tuple[float, float] = (0.0, 0.0)
@@ -94,11 +113,23 @@ class Requirements:
     min_stiffness: float = 0.0
     optimizer: Optimizer = field(default_factory=Optimizer)
     units: Units = field(default_factory=Units)
+    cables: Cables = field(default_factory=Cables)
+    radius: float | None = None
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.tip_angle) and 0 < self.tip_angle < math.pi):
+        if (self.tip_angle is None) == (self.radius is None):
+            raise ValueError("requirements: give tip_angle or radius_of_curvature (one of them)")
+        if self.tip_angle is not None and not (math.isfinite(self.tip_angle)
+                                               and 0 < self.tip_angle < math.pi):
             raise ValueError(f"requirements.tip_angle must lie in (0, pi) rad, got "
                              f"{self.tip_angle!r}")
+        if self.radius is not None:
+            if not (math.isfinite(self.radius) and self.radius > 0):
+                raise ValueError(f"requirements.radius_of_curvature must be > 0, got "
+                                 f"{self.radius!r}")
+            if self.search.bound("segments")[0] < 2:
+                raise ValueError("search.segments must start at 2 with radius_of_curvature "
+                                 "(one segment's two plate centres fit no circle)")
         if not (math.isfinite(self.lumen_diameter) and self.lumen_diameter > 0):
             raise ValueError(f"requirements.lumen_diameter must be > 0, got "
                              f"{self.lumen_diameter!r}")
@@ -110,12 +141,32 @@ class Requirements:
         if not (math.isfinite(self.min_stiffness) and self.min_stiffness >= 0):
             raise ValueError(f"requirements.min_stiffness must be >= 0, got "
                              f"{self.min_stiffness!r}")
+        mus = self.cables.friction
+        if isinstance(mus, tuple) and len(mus) > 1 and \
+                self.search.bound("segments") != (len(mus), len(mus)):
+            lo, hi = self.search.bound("segments")
+            raise ValueError(f"cables.friction lists {len(mus)} values (one per eyelet) but "
+                             f"search.segments is [{lo:g}, {hi:g}]: fix it to "
+                             f"[{len(mus)}, {len(mus)}] or give one mu")
+
+    @property
+    def bend(self) -> float:
+        """The bend to reach: the tip angle [rad], or the curvature 1 / radius."""
+        if self.tip_angle is not None:
+            return self.tip_angle
+        return 1.0 / self.radius if self.radius is not None else math.nan
+
+    @property
+    def friction(self) -> Cables | None:
+        """The cables for the statics: None when every eyelet is frictionless."""
+        return None if self.cables.frictionless else self.cables
 
 
 # ------------------------------------------------------------ the requirement file
 
-_TOP = {"units", "requirements", "search", "optimizer"}
-_REQ: dict[str, Kind] = {"tip_angle": "angle", "lumen_diameter": "length",
+_TOP = {"units", "requirements", "search", "optimizer", "cables"}
+_REQ: dict[str, Kind] = {"tip_angle": "angle", "radius_of_curvature": "length",
+                         "lumen_diameter": "length",
                          "min_margin": "energy", "min_stiffness": "stiffness"}
 _SEARCH_KIND: dict[str, Kind] = {"l1": "length", "h1": "length", "h2": "length",
                                  "h3": "length", "lambda": "count", "k": "stiffness",
@@ -139,9 +190,11 @@ def parse_requirements(data: Mapping[str, Any], source: str = "requirements") ->
         raise ValueError(f"{source}: unknown table [{sorted(unknown)[0]}]")
     units = parse_units(data.get("units"), source)
     req = _table(data, "requirements", source, {*_REQ, "tip_load"})
-    for key in ("tip_angle", "lumen_diameter"):
-        if key not in req:
-            raise ValueError(f"{source}: missing key requirements.{key}")
+    if "lumen_diameter" not in req:
+        raise ValueError(f"{source}: missing key requirements.lumen_diameter")
+    if ("tip_angle" in req) == ("radius_of_curvature" in req):
+        raise ValueError(f"{source}: give requirements.tip_angle or "
+                         "requirements.radius_of_curvature (one of them)")
     vals = {k: units.value(f"{source}: requirements.{k}", req[k], kind)
             for k, kind in _REQ.items() if k in req}
     load = req.get("tip_load", [0.0, 0.0])
@@ -160,13 +213,31 @@ def parse_requirements(data: Mapping[str, Any], source: str = "requirements") ->
         kind = _SEARCH_KIND[name]
         bounds.append(tuple(units.value(f"{source}: search.{name}", v, kind) for v in pair))
     opt = _table(data, "optimizer", source, {"population", "generations", "seed"})
+    cables = _cables(data.get("cables"), units, source)
     try:
-        return Requirements(vals["tip_angle"], vals["lumen_diameter"],
+        return Requirements(vals.get("tip_angle"), vals["lumen_diameter"],
                             SearchSpace(tuple(bounds)),  # type: ignore[arg-type]
                             (tip_load[0], tip_load[1]), vals.get("min_margin", 0.0),
                             vals.get("min_stiffness", 0.0),
-                            Optimizer(**dict(opt)), units)
+                            Optimizer(**dict(opt)), units, cables,
+                            vals.get("radius_of_curvature"))
     except (TypeError, ValueError) as exc:
+        raise ValueError(f"{source}: {exc}") from None
+
+
+def _cables(table: Any, units: Units, source: str) -> Cables:
+    """The ``[cables]`` table through the design file's parser, its entry angle first
+    converted from the file's angle unit to radians (the design file's)."""
+    if table is None:
+        return Cables()
+    if not isinstance(table, Mapping):
+        raise ValueError(f"{source}: [cables] must be a table")
+    t = dict(table)
+    if "entry" in t and t["entry"] != FIRST_PIECE and not isinstance(t["entry"], bool):
+        t["entry"] = units.value(f"{source}: cables.entry", t["entry"], "angle")
+    try:
+        return cables_from_table(t)
+    except ValueError as exc:
         raise ValueError(f"{source}: {exc}") from None
 
 
