@@ -29,21 +29,12 @@ def loading_workspace(stack: Stack, mode: Mode, g1: FloatArray, g2: FloatArray,
                       tip_force: ArrayLike, tip_moment: float, cables: Cables,
                       callback: Callable[[int, int], None] | None = None) -> Workspace:
     """The workspace over the grid g1 x g2 of the loading path (module docstring)."""
-    n1, n2, n = len(g1), len(g2), stack.n
-    A = np.full((n1, n2, n), np.nan)
-    T = np.full((n1, n2, 3), np.nan)
-    TE = np.full((n1, n2, 2), np.nan)
-    LE = np.full((n1, n2, 2), np.nan)
-    EN = np.full((n1, n2), np.nan)
-    ST = np.zeros((n1, n2), bool)
-    OK = np.zeros((n1, n2), bool)
-    FE = np.zeros((n1, n2), bool)
-    IC = np.zeros((n1, n2), bool)
-    MC = np.full((n1, n2), np.nan)
+    w = Workspace.unfilled(control_mode(mode).name, (g1, g2), stack.n,
+                           load_vector(tip_force, tip_moment))
     snaps = 0
     tension = control_mode(mode).name == "tension"
-    for i in range(n1):
-        for j in range(n2):
+    for i in range(len(g1)):
+        for j in range(len(g2)):
             cmd = (float(g1[i]), float(g2[j]))
             eq = equilibrium(stack, tensions=cmd if tension else None,
                              lengths=None if tension else cmd, tip_force=tip_force,
@@ -51,13 +42,13 @@ def loading_workspace(stack: Stack, mode: Mode, g1: FloatArray, g2: FloatArray,
             snaps += len(eq.snaps)
             if not eq.success:
                 continue
-            A[i, j], T[i, j], TE[i, j], LE[i, j] = eq.alphas, eq.tip, eq.tensions, eq.lengths
-            EN[i, j], ST[i, j], OK[i, j] = eq.energy, eq.stable, True
-            FE[i, j], IC[i, j], MC[i, j] = eq.feasible, bool(eq.contacts), eq.min_clearance
+            w.alphas[i, j], w.tips[i, j] = eq.alphas, eq.tip
+            w.tensions[i, j], w.lengths[i, j] = eq.tensions, eq.lengths
+            w.energy[i, j], w.stable[i, j], w.ok[i, j] = eq.energy, eq.stable, True
+            w.feasible[i, j], w.in_contact[i, j] = eq.feasible, bool(eq.contacts)
+            w.min_clearance[i, j] = eq.min_clearance
         if callback is not None:
-            callback(i + 1, n1)
-    R = curvature(stack, np.where(np.isfinite(A), A, 0.0)).radius
-    R = np.where(OK, R, np.nan)
-    load = load_vector(tip_force, tip_moment)
-    return Workspace(control_mode(mode).name, (g1, g2), A, T, TE, LE, EN, ST & OK & FE, OK, R,
-                     snaps, (float(load[0]), float(load[1])), float(load[2]), FE, IC, MC)
+            callback(i + 1, len(g1))
+    R = curvature(stack, np.where(np.isfinite(w.alphas), w.alphas, 0.0)).radius
+    w.radius[...] = np.where(w.ok, R, np.nan)
+    return w.filled(snaps)

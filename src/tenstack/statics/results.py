@@ -6,7 +6,7 @@ contract). ``mode`` is the control mode's name, "tension" or "length".
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Literal
 
 import numpy as np
@@ -263,3 +263,25 @@ class Workspace:
     feasible: NDArray[np.bool_] = field(default_factory=lambda: np.zeros((0, 0), bool))
     in_contact: NDArray[np.bool_] = field(default_factory=lambda: np.zeros((0, 0), bool))
     min_clearance: FloatArray = field(default_factory=lambda: np.zeros((0, 0)))
+
+    @classmethod
+    def unfilled(cls, mode: Mode, grid: tuple[FloatArray, FloatArray], n: int,
+                 load: FloatArray) -> Workspace:
+        """Nothing found yet over ``grid`` (NaN, False) for a stack of n segments under
+        ``load`` = (Fx, Fy, M): a workspace builder fills the arrays in place and
+        finishes with :meth:`filled`."""
+        shape = (len(grid[0]), len(grid[1]))
+
+        def nan(*tail: int) -> FloatArray:
+            return np.full((*shape, *tail), np.nan)
+
+        def no() -> NDArray[np.bool_]:
+            return np.zeros(shape, bool)
+
+        return cls(mode, grid, nan(n), nan(3), nan(2), nan(2), nan(), no(), no(), nan(), 0,
+                   (float(load[0]), float(load[1])), float(load[2]), no(), no(), nan())
+
+    def filled(self, snaps: int) -> Workspace:
+        """The finished workspace: ``stable`` only where an equilibrium was found at a
+        feasible pose, the snap-throughs counted."""
+        return replace(self, stable=self.stable & self.ok & self.feasible, snaps=snaps)

@@ -56,32 +56,21 @@ def workspace(stack: Stack, mode: Mode = "tension",
     o1, o2 = drive_order(control, m, g1), drive_order(control, m, g2)
     col = trajectory(stack, np.stack([g1[o1], np.full(n1, g2[o2[0]])], axis=1), mode,
                      tip_force, tip_moment, resume=False)
-    A = np.full((n1, n2, m.n), np.nan)
-    T = np.full((n1, n2, 3), np.nan)
-    TE = np.full((n1, n2, 2), np.nan)
-    LE = np.full((n1, n2, 2), np.nan)
-    EN = np.full((n1, n2), np.nan)
-    ST = np.zeros((n1, n2), bool)
-    OK = np.zeros((n1, n2), bool)
-    FE = np.zeros((n1, n2), bool)
-    IC = np.zeros((n1, n2), bool)
-    MC = np.full((n1, n2), np.nan)
-    R = np.full((n1, n2), np.nan)
+    w = Workspace.unfilled(control.name, (g1, g2), m.n, load_vector(tip_force, tip_moment))
     snaps = len(col.snaps)
     for k, i in enumerate(o1):
         cmds = np.stack([np.full(n2, g1[i]), g2[o2]], axis=1)
         start = _row_start(m, col, k, control) if col.ok[k] else None
         row = trajectory(stack, cmds, mode, tip_force, tip_moment, start=start, resume=False)
-        A[i, o2], T[i, o2], TE[i, o2], LE[i, o2] = row.alphas, row.tips, row.tensions, \
-            row.lengths
-        EN[i, o2], ST[i, o2], OK[i, o2], R[i, o2] = row.energy, row.stable, row.ok, row.radius
-        FE[i, o2], IC[i, o2], MC[i, o2] = row.feasible, row.in_contact, row.min_clearance
+        w.alphas[i, o2], w.tips[i, o2] = row.alphas, row.tips
+        w.tensions[i, o2], w.lengths[i, o2] = row.tensions, row.lengths
+        w.energy[i, o2], w.stable[i, o2], w.ok[i, o2] = row.energy, row.stable, row.ok
+        w.radius[i, o2], w.feasible[i, o2] = row.radius, row.feasible
+        w.in_contact[i, o2], w.min_clearance[i, o2] = row.in_contact, row.min_clearance
         snaps += len(row.snaps)
         if callback is not None:
             callback(k + 1, n1)
-    load = load_vector(tip_force, tip_moment)
-    return Workspace(control.name, (g1, g2), A, T, TE, LE, EN, ST & OK & FE, OK, R, snaps,
-                     (float(load[0]), float(load[1])), float(load[2]), FE, IC, MC)
+    return w.filled(snaps)
 
 
 def drive_order(control: ControlMode, m: StackModel, values: FloatArray) -> NDArray[np.intp]:
