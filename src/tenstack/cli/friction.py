@@ -56,7 +56,21 @@ def _summary(title: str, d: dict[str, object], json: bool) -> None:
     if json:
         emit_json(json_ready(d))  # a failed loop or target has NaN entries: null
         return
-    table(title, ["quantity", "value"], [[k, str(v)] for k, v in d.items()])
+    table(title, ["quantity", "value"], _rows(d))
+
+
+def _rows(d: dict[str, object], prefix: str = "") -> list[list[str]]:
+    """Table rows of a summary: a nested table as one row per key, a list as its
+    values joined (the JSON keeps the structure)."""
+    rows: list[list[str]] = []
+    for k, v in d.items():
+        if isinstance(v, dict):
+            rows += _rows(v, f"{prefix}{k} ")
+        elif isinstance(v, list | tuple):
+            rows.append([prefix + k, ", ".join(str(x) for x in v)])
+        else:
+            rows.append([prefix + k, str(v)])
+    return rows
 
 
 @stack_app.command("hysteresis")
