@@ -227,8 +227,8 @@ def home_stability(segment: Segment, springs: Springs) -> tuple[HomeStability, f
     l0 = springs.l0(segment)
     if springs.law == "tension-only" and l0 == home:
         slopes = [float(segment.drho(0.0, loop)) for loop in (1, 2)]
-        sides = [sum(k * d * d for k, d in zip((springs.k1, springs.k2), slopes, strict=True)
-                     if sign * d > 0) for sign in (1.0, -1.0)]
+        sides = [sum((k * d * d for k, d in zip((springs.k1, springs.k2), slopes, strict=True)
+                      if sign * d > 0), 0.0) for sign in (1.0, -1.0)]
         d2 = min(sides)
     tol = 1e-12 * _scale(segment, springs)
     if d2 > tol:
