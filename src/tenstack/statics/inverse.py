@@ -209,7 +209,8 @@ class Fit:
     why: str = ""
 
 
-def _box(u: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
+def to_box(u: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
+    """``u`` moved into the box [lo, hi], coordinate by coordinate (the commands' bounds)."""
     return np.asarray(np.minimum(np.maximum(u, lo), hi))
 
 
@@ -231,7 +232,7 @@ def solve_commands(problem: Problem, forward: FromRest | FromState, target: Targ
     m = problem.m
     lo_a, hi_a = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
     goal = GOAL_RTOL * m.size if goal is None else goal
-    u = _box(np.asarray(u0, dtype=float), lo_a, hi_a)
+    u = to_box(np.asarray(u0, dtype=float), lo_a, hi_a)
     out = forward(u) if first is None else first
     evals = 0 if first is not None else 1
     if out.equilibrium is None:
@@ -266,7 +267,7 @@ def solve_commands(problem: Problem, forward: FromRest | FromState, target: Targ
                 break
             if not np.all(np.isfinite(step)):
                 break
-            trial = _box(base + step, lo_a, hi_a)
+            trial = to_box(base + step, lo_a, hi_a)
             if float(np.abs(trial - u).max()) <= STEP_RTOL * scale:
                 break
             new = forward(trial)

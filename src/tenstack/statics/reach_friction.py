@@ -53,6 +53,7 @@ from tenstack.statics.inverse import (
     FromRest,
     Target,
     tip_jacobian,
+    to_box,
 )
 from tenstack.statics.model import FloatArray, model
 from tenstack.statics.reach import (
@@ -91,7 +92,7 @@ def secant_commands(forward: FromRest, target: Target, u0: FloatArray, jac0: Flo
     steps vanish, or after ``iterations`` (``evaluations`` of the map).
     """
     lo_a, hi_a = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
-    u = np.minimum(np.maximum(np.asarray(u0, dtype=float), lo_a), hi_a)
+    u = to_box(np.asarray(u0, dtype=float), lo_a, hi_a)
     out = forward(u)
     evals = 1
     if out.equilibrium is None:
@@ -112,7 +113,7 @@ def secant_commands(forward: FromRest, target: Target, u0: FloatArray, jac0: Flo
         for _trial in range(MAX_TRIALS):
             if evals >= evaluations:
                 break
-            trial = np.minimum(np.maximum(u + step, lo_a), hi_a)
+            trial = to_box(u + step, lo_a, hi_a)
             s = trial - u
             if float(np.abs(s).max()) <= STEP_RTOL * scale:
                 break
