@@ -23,13 +23,24 @@ import pytest
 from hypothesis import HealthCheck, Phase, settings
 
 _SRC = str(Path(__file__).resolve().parents[1] / "src")
-#: when this session's cache folder was made (its own mtime moves as files arrive)
-NUMBA_CACHE_MADE = time.time()
-_NUMBA_CACHE = tempfile.mkdtemp(prefix="tenstack-numba-cache-")
+# One fresh cache per session. pytest-xdist's workers import this file after
+# the controller did and inherit its environment: they share the controller's
+# folder (numba writes cache files by rename, so they may compile side by
+# side), and only the controller removes it.
+_SHARED = "TENSTACK_TEST_NUMBA_CACHE"
+if _SHARED in os.environ and "PYTEST_XDIST_WORKER" in os.environ:
+    _NUMBA_CACHE, _made = os.environ[_SHARED].split(os.pathsep)
+    NUMBA_CACHE_MADE = float(_made)
+else:
+    #: when this session's cache folder was made (its own mtime moves as files arrive)
+    NUMBA_CACHE_MADE = time.time()
+    _NUMBA_CACHE = tempfile.mkdtemp(prefix="tenstack-numba-cache-")
+    os.environ[_SHARED] = os.pathsep.join([_NUMBA_CACHE, repr(NUMBA_CACHE_MADE)])
+    atexit.register(shutil.rmtree, _NUMBA_CACHE, ignore_errors=True)
 os.environ["NUMBA_CACHE_DIR"] = _NUMBA_CACHE
-os.environ["PYTHONPATH"] = os.pathsep.join(
-    [_SRC, *filter(None, os.environ.get("PYTHONPATH", "").split(os.pathsep))])
-atexit.register(shutil.rmtree, _NUMBA_CACHE, ignore_errors=True)
+if not os.environ.get("PYTHONPATH", "").startswith(_SRC):
+    os.environ["PYTHONPATH"] = os.pathsep.join(
+        [_SRC, *filter(None, os.environ.get("PYTHONPATH", "").split(os.pathsep))])
 
 settings.register_profile(
     "tenstack", derandomize=True, deadline=None, max_examples=60,
@@ -60,3 +71,14 @@ def _restore_mpmath_precision():
     prec = mpmath.mp.prec
     yield
     mpmath.mp.prec = prec
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Files that hold a ``slow`` test run first, the rest in their usual order.
+
+    pytest-xdist hands out whole files (``--dist loadfile``) in this order, so
+    the longest start first and no worker is left alone with one at the end
+    (longest-processing-time-first scheduling).
+    """
+    slow = {item.path for item in items if item.get_closest_marker("slow")}
+    items.sort(key=lambda item: item.path not in slow)

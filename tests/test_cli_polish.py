@@ -66,7 +66,7 @@ def test_every_command_in_the_table_is_registered_by_its_module():
     import typer
 
     from tenstack.cli import app
-    for module in {m for m, _ in COMMANDS.values()}:
+    for module in dict.fromkeys(m for m, _ in COMMANDS.values()):  # stable order
         importlib.import_module(f"tenstack.cli.{module}")
     group = typer.main.get_command(app)
     assert set(group.commands) == set(COMMANDS)  # type: ignore[attr-defined]
@@ -211,7 +211,7 @@ def _leaves() -> list[list[str]]:
     import typer
 
     from tenstack.cli import app
-    for module in {m for m, _ in COMMANDS.values()}:
+    for module in dict.fromkeys(m for m, _ in COMMANDS.values()):  # stable order
         importlib.import_module(f"tenstack.cli.{module}")
     out: list[list[str]] = []
 

@@ -101,6 +101,7 @@ def test_an_unstable_equilibrium_is_unstable():
     assert not equilibrium_badge(home).stable
 
 
+@pytest.mark.slow
 def test_no_feasible_equilibrium_gives_the_reason():
     stack = Stack.regular(UNIT, 2, Springs())
     eq = statics.equilibrium(stack, lengths=(0.1, 0.1))  # shorter than the cables can be

@@ -56,6 +56,7 @@ def test_bad_path_raises():
         follow_path(GOOD, np.zeros((3, 3)))
 
 
+@pytest.mark.slow
 def test_cli_writes_csv_and_figure(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     design = tmp_path / "d.toml"

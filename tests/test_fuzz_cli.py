@@ -20,6 +20,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -103,6 +104,7 @@ def commands(draw: st.DrawFn) -> list[str]:
     return ["stack", "equilibrium", *_design_args({}), f"--{option}", *args, *extra]
 
 
+@pytest.mark.slow
 @settings(max_examples=EXAMPLES)
 @given(commands())
 def test_random_option_values_are_answered_or_refused_in_one_line(argv):

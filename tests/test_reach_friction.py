@@ -36,6 +36,7 @@ def _targets():
     return [(0.8, 0.0), (0.0, 0.6), *map(tuple, rng.uniform(0.0, 2.5, (4, 2)))]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("u", _targets())
 def test_reach_lands_on_friction_targets_rechecked_from_rest(setup, capsys, u):
     stack, grid, path = setup
@@ -54,6 +55,7 @@ def test_reach_lands_on_friction_targets_rechecked_from_rest(setup, capsys, u):
     assert np.linalg.norm(np.array(out["tip"][:2]) - made.tip[:2]) <= LAND
 
 
+@pytest.mark.slow
 def test_unreachable_with_friction_is_reported(setup):
     stack, grid, _ = setup
     res = reach_with_friction(stack, (0.0, -40.0), CABLES, grid=grid)

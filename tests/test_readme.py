@@ -161,6 +161,7 @@ def _cases() -> list[tuple[str, list[str] | None, list[str]]]:
     return cases
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cmd, args, shown", _cases(), ids=[c for c, _, _ in _cases()])
 def test_readme_command(workdir: Path, cmd: str, args: list[str], shown: list[str]):
     p = run(args, workdir)

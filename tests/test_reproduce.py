@@ -193,6 +193,7 @@ def test_figures_touch_no_global_state(tmp_path: Path) -> None:
     assert (tmp_path / "f.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.slow
 def test_idempotent_byte_for_byte(results: PaperResults, tmp_path: Path) -> None:
     rep.write_outputs(results, tmp_path, figures=True)
     first = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
@@ -201,6 +202,7 @@ def test_idempotent_byte_for_byte(results: PaperResults, tmp_path: Path) -> None
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temp files
 
 
+@pytest.mark.slow
 def test_compute_is_deterministic(results: PaperResults) -> None:
     again = rep.compute(SMALL)
     assert json.dumps(again.as_dict(), sort_keys=True) == json.dumps(results.as_dict(),

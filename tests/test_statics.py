@@ -356,6 +356,7 @@ def test_symmetric_pretension_is_indeterminate_in_length_control():
     assert np.abs(el.alphas).max() <= 1e-9 and statics.kkt_residual(stack, el) <= 1e-9
 
 
+@pytest.mark.slow
 def test_trajectory_through_three_snap_throughs_and_back():
     # a latching design: the curvature fit met a singular Gauss-Newton system on this path
     from tenstack.model.segment import Segment as _Segment

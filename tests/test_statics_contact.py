@@ -91,6 +91,7 @@ def test_unit_design_ends_in_contact_not_through_its_base():
     assert set(d["contacts"][0]) >= {"bodies", "point", "force"}
 
 
+@pytest.mark.slow
 def test_readme_trajectory_released_stays_above_the_base_plate():
     up = np.linspace(0, 1.2, 200)
     cmds = np.column_stack([np.concatenate([up, up[-2::-1]]), np.zeros(399)])
@@ -102,6 +103,7 @@ def test_readme_trajectory_released_stays_above_the_base_plate():
     assert any(e.kind == "onset" for e in tr.events)
 
 
+@pytest.mark.slow
 @settings(max_examples=20, derandomize=True, deadline=None)
 @given(st.floats(0.05, 1.0), st.floats(0.3, 1.5), st.floats(0.05, 1.0), st.floats(0.5, 1.0),
        st.floats(0.0, 0.05), st.floats(0, 1.5), st.floats(0, 1.5), st.integers(2, 3),
@@ -146,6 +148,7 @@ def test_tension_only_springs_go_slack_below_their_free_length():
     assert h_ton.shape == h_lin.shape
 
 
+@pytest.mark.slow
 def test_all_searches_the_whole_range_in_mirror_pairs():
     stack = Stack.regular(Segment(1, 1, 1, 1, 0.7), 3)
     eqs = statics.equilibria(stack, tensions=(0.0, 0.0), starts=256)
@@ -198,6 +201,7 @@ def _ramp(hi, n, back=False, right=0.0):
     (Stack.regular(Segment(0, 1, 0, 1, 1), 3), _ramp(3.0, 31)),
     (Stack.regular(UNIT, 3), _ramp(1.5, 61)),
 ])
+@pytest.mark.slow
 def test_contact_events_are_located_to_the_bisection_tolerance(stack, cmds):
     """Along a branch an onset or release is located like a snap-through (bisection to
     1e-9 in s): at the event's pose, on the side without the contact, the two bodies
