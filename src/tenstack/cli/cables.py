@@ -1,7 +1,7 @@
-"""The cable options of the stack commands: eyelet friction and the entry direction.
+"""The cable options of the stack commands: eyelet friction, entry direction, stiffness.
 
 ``--friction MU`` (one number, or a comma-separated list per eyelet, base
-first) and ``--entry ANGLE|first-piece`` override the design file's
+first), ``--entry ANGLE|first-piece`` and ``--cable-stiffness EA`` override the design file's
 ``[cables]`` table (:mod:`tenstack.model.cables`); neither given and no table:
 frictionless eyelets, the paper's model.
 """
@@ -22,6 +22,10 @@ if TYPE_CHECKING:
 FrictionOpt = Annotated[str | None, typer.Option(
     "--friction", help="eyelet friction coefficient mu >= 0 (or a comma-separated list per "
     "eyelet, base first); default: the design file's [cables] friction, else 0")]
+StiffnessOpt = Annotated[float | None, typer.Option(
+    "--cable-stiffness", help="axial stiffness EA > 0 of the cables [force; the design "
+    "file's unit]: a compliant cable (its pieces stretch by T/EA); default: the design "
+    "file's [cables] stiffness, else inextensible")]
 EntryOpt = Annotated[str | None, typer.Option(
     "--entry", help="direction the cable enters the base eyelet: an angle [rad] from the base "
     "plate's normal, positive towards the spine, or 'first-piece'; default 0")]
@@ -34,7 +38,8 @@ def _number(text: str, option: str) -> float:
         raise typer.BadParameter(f"{option} must be a number, got {text!r}") from None
 
 
-def cables_of(design: Design, friction: str | None, entry: str | None) -> Cables:
+def cables_of(design: Design, friction: str | None, entry: str | None,
+              stiffness: float | None = None) -> Cables:
     """The cable model of a command: the design file's ``[cables]``, overridden by flags."""
     base = cables_from_table(design.extra.get("cables"))
     mu: float | tuple[float, ...] = base.friction
@@ -45,7 +50,7 @@ def cables_of(design: Design, friction: str | None, entry: str | None) -> Cables
     if entry is not None:
         where = FIRST_PIECE if entry == FIRST_PIECE else _number(entry, "--entry")
     try:
-        return Cables(mu, where)
+        return Cables(mu, where, base.stiffness if stiffness is None else stiffness)
     except ValueError as exc:
         raise typer.BadParameter(str(exc)) from None
 

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from tenstack.cli import app
-from tenstack.cli.cables import EntryOpt, FrictionOpt, cables_of
+from tenstack.cli.cables import EntryOpt, FrictionOpt, StiffnessOpt, cables_of
 from tenstack.cli.common import (
     Segments,
     SpringFlags,
@@ -87,6 +87,7 @@ def hysteresis_cmd(
     segments: Segments = None,
     friction: FrictionOpt = None,
     entry: EntryOpt = None,
+    cable_stiffness: StiffnessOpt = None,
     out: Annotated[Path, typer.Option("--out", help="output stem: STEM.csv, STEM.png, "
                                       "STEM.pdf")] = Path("hysteresis"),
     json: JsonFlag = False,
@@ -97,7 +98,7 @@ def hysteresis_cmd(
         raise typer.BadParameter(f"--mode must be 'tension' or 'length', got {mode!r}")
     check_count("--steps", steps, 2, 100_000)
     stack = stack_of(design_, springs_, segments)
-    loop = hy.hysteresis(stack, cables_of(design_, friction, entry),
+    loop = hy.hysteresis(stack, cables_of(design_, friction, entry, cable_stiffness),
                          "tension" if mode == "tension" else "length", cable, amplitude, steps)
     from tenstack.plotting import mpl
 
@@ -123,6 +124,7 @@ def actuation_cmd(
     segments: Segments = None,
     friction: FrictionOpt = None,
     entry: EntryOpt = None,
+    cable_stiffness: StiffnessOpt = None,
     json: JsonFlag = False,
     *, design_: Design, springs_: SpringFlags,
 ) -> None:
@@ -130,7 +132,7 @@ def actuation_cmd(
     if (tip_angle is None) == (radius is None):
         raise typer.BadParameter("give exactly one of --tip-angle and --radius")
     stack = stack_of(design_, springs_, segments)
-    cables = cables_of(design_, friction, entry)
+    cables = cables_of(design_, friction, entry, cable_stiffness)
     res = (act.actuation(stack, cables, tip_angle, cable, overshoot) if tip_angle is not None
            else act.actuation(stack, cables, float(radius or 0.0), cable, overshoot, "radius"))
     _summary("Actuator tension", res.to_dict(), json)

@@ -21,6 +21,7 @@ from tenstack.cli import app
 from tenstack.cli.cables import (
     EntryOpt,
     FrictionOpt,
+    StiffnessOpt,
     cables_of,
     eyelet_cells,
     eyelet_header,
@@ -175,6 +176,7 @@ def equilibrium_cmd(
         "through each other too")] = False,
     friction: FrictionOpt = None,
     entry: EntryOpt = None,
+    cable_stiffness: StiffnessOpt = None,
     json: JsonFlag = False,
     *, design_: Design, springs_: SpringFlags,
 ) -> None:
@@ -185,7 +187,7 @@ def equilibrium_cmd(
     _one_command(tensions, lengths)
     _check_command(tensions, lengths, tip_force, tip_moment)
     stack = stack_of(design_, springs_, segments)
-    cables = cables_of(design_, friction, entry)
+    cables = cables_of(design_, friction, entry, cable_stiffness)
     if all_:
         if not cables.frictionless:
             raise typer.BadParameter("--all lists the equilibria of frictionless eyelets; with "
@@ -298,6 +300,7 @@ def trajectory_cmd(
     figure: Annotated[bool, typer.Option(help="write the figure")] = True,
     friction: FrictionOpt = None,
     entry: EntryOpt = None,
+    cable_stiffness: StiffnessOpt = None,
     json: JsonFlag = False,
     *, design_: Design, springs_: SpringFlags,
 ) -> None:
@@ -315,7 +318,7 @@ def trajectory_cmd(
     stack = stack_of(design_, springs_, segments)
     cmds = _commands(frm, to, steps, back, path)
     tr = statics.trajectory(stack, cmds, md, tip_force, tip_moment,
-                            cables=cables_of(design_, friction, entry))
+                            cables=cables_of(design_, friction, entry, cable_stiffness))
     files: dict[str, str | bytes] = {f"{out}.csv": _trajectory_csv(stack, tr)}
     if figure:
         from tenstack.plotting import mpl
@@ -388,6 +391,7 @@ def workspace_cmd(
     out: OutOpt = Path("workspace"),
     friction: FrictionOpt = None,
     entry: EntryOpt = None,
+    cable_stiffness: StiffnessOpt = None,
     json: JsonFlag = False,
     *, design_: Design, springs_: SpringFlags,
 ) -> None:
@@ -408,7 +412,7 @@ def workspace_cmd(
     r1 = first if first is not None else default
     r2 = second if second is not None else r1
     ws = statics.workspace(stack, md, r1, r2, grid, tip_force, tip_moment,
-                           cables=cables_of(design_, friction, entry))
+                           cables=cables_of(design_, friction, entry, cable_stiffness))
     from tenstack.plotting import mpl
 
     fig = mpl.workspace_figure(stack, ws)

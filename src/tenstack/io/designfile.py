@@ -147,7 +147,13 @@ def parse_design(data: Mapping[str, Any], source: str = "design") -> Design:
             raise DesignFileError(str(exc)) from None
     extra = {k: data[k] for k in sorted(EXTRA_TABLES) if k in data}
     try:  # [cables]: eyelet friction and the entry direction (tenstack.model.cables)
-        cables_from_table(extra.get("cables"))
+        table = extra.get("cables")
+        if isinstance(table, Mapping) and isinstance(table.get("stiffness"), str):
+            # a quantity ("2 kN"): in the file's force unit, as every force of the file
+            ea = parse_units(data.get("units"), source).value(
+                "cables.stiffness", table["stiffness"], "force")
+            extra["cables"] = table = {**table, "stiffness": ea}
+        cables_from_table(table)
     except ValueError as exc:
         raise DesignFileError(f"{source}: {exc}") from None
     return Design(segment, springs, extra, clearance)

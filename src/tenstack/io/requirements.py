@@ -235,6 +235,8 @@ def _cables(table: Any, units: Units, source: str) -> Cables:
     t = dict(table)
     if "entry" in t and t["entry"] != FIRST_PIECE and not isinstance(t["entry"], bool):
         t["entry"] = units.value(f"{source}: cables.entry", t["entry"], "angle")
+    if isinstance(t.get("stiffness"), str):
+        t["stiffness"] = units.value(f"{source}: cables.stiffness", t["stiffness"], "force")
     try:
         return cables_from_table(t)
     except ValueError as exc:

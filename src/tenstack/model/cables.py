@@ -14,11 +14,15 @@ for both cables: the mechanism is symmetric about its spine). ``entry`` is the
 direction the cable comes from into the base eyelet: an angle [rad] from the
 base plate's normal (+y of the base frame, the default 0), positive towards
 the spine (mirrored for the right cable), or ``"first-piece"``: along the
-first piece at home (no wrap at the base eyelet at home). Design file::
+first piece at home (no wrap at the base eyelet at home). ``stiffness`` is the
+cable's axial stiffness EA [force] (a compliant cable: a piece of unstretched
+length m carrying T is rho = m (1 + T/EA) long); absent, the cable is
+inextensible (the paper's model). Design file::
 
     [cables]
     friction = 0.15          # or a list per eyelet: [0.2, 0.1, 0.1]
     entry = 0.0              # or "first-piece"
+    stiffness = 1e4          # EA; absent: inextensible
 """
 
 from __future__ import annotations
@@ -29,7 +33,7 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 #: The keys of a design file's ``[cables]`` table.
-CABLE_KEYS = ("friction", "entry")
+CABLE_KEYS = ("friction", "entry", "stiffness")
 
 #: ``entry`` along the first piece at home instead of an angle.
 FIRST_PIECE: Literal["first-piece"] = "first-piece"
@@ -43,12 +47,14 @@ class Cables:
 
     ``friction`` is one mu >= 0 or a tuple of them per eyelet (base first);
     ``entry`` an angle [rad] in (-pi/2, pi/2) from the base plate's normal,
-    positive towards the spine, or :data:`FIRST_PIECE`. The default (mu = 0)
-    is the paper's frictionless model.
+    positive towards the spine, or :data:`FIRST_PIECE`; ``stiffness`` the axial
+    stiffness EA > 0 of both cables, or None: inextensible. The default (mu = 0,
+    inextensible) is the paper's frictionless model.
     """
 
     friction: float | tuple[float, ...] = 0.0
     entry: Entry = 0.0
+    stiffness: float | None = None
 
     def __post_init__(self) -> None:
         raw = self.friction
@@ -67,6 +73,12 @@ class Cables:
             if not (math.isfinite(beta) and abs(beta) < math.pi / 2):
                 raise ValueError(f"entry angle must lie in (-pi/2, pi/2), got {self.entry!r}")
             object.__setattr__(self, "entry", beta)
+        if self.stiffness is not None:
+            ea = self.stiffness
+            if isinstance(ea, bool) or not isinstance(ea, (int, float)) or not (
+                    math.isfinite(ea) and ea > 0):
+                raise ValueError(f"cable stiffness EA must be a finite number > 0, got {ea!r}")
+            object.__setattr__(self, "stiffness", float(ea))
 
     @property
     def frictionless(self) -> bool:
@@ -90,7 +102,11 @@ class Cables:
     def to_table(self) -> dict[str, Any]:
         """The ``[cables]`` table of a design file (what :func:`cables_from_table` reads)."""
         f = self.friction
-        return {"friction": list(f) if isinstance(f, tuple) else f, "entry": self.entry}
+        out: dict[str, Any] = {"friction": list(f) if isinstance(f, tuple) else f,
+                               "entry": self.entry}
+        if self.stiffness is not None:
+            out["stiffness"] = self.stiffness
+        return out
 
 
 def _mu(value: object) -> float:
@@ -114,4 +130,4 @@ def cables_from_table(table: Mapping[str, Any] | None) -> Cables:
     friction = table.get("friction", 0.0)
     if isinstance(friction, list):
         friction = tuple(friction)
-    return Cables(friction, table.get("entry", 0.0))
+    return Cables(friction, table.get("entry", 0.0), table.get("stiffness"))

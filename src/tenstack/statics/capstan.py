@@ -28,6 +28,12 @@ multiplier of the last holding eyelet at or before k) times the product c_k
 of the capstan factors of the slipping eyelets in between, and
 
     dT_k/dalpha = T_k sum_e (-s_e mu_e dphi_e/dalpha)   (slipping e in the chain).
+
+A compliant cable (axial stiffness EA, :class:`~tenstack.model.cables.Cables`;
+``compliance`` c = 1/EA) stretches: piece k of unstretched length m_k carrying
+T_k is rho_k = m_k (1 + c T_k) long, so what a holding eyelet (or a winch)
+keeps is the unstretched length beyond it, sum_{k >= e} rho_k / (1 + c T_k)
+(:func:`material`); c = 0 (inextensible, the default) is the length itself.
 """
 
 from __future__ import annotations
@@ -56,7 +62,8 @@ class Eyelets:
 
     ``params`` (n, 5) the segments' (h1, h2, h3, l1, l2); ``psi_in`` (2,) the
     angle of each cable's entry direction in the base frame; ``mu`` (2, n) the
-    friction coefficient of every eyelet, base first.
+    friction coefficient of every eyelet, base first; ``compliance`` 1/EA of
+    the cables (0: inextensible).
     """
 
     n: int
@@ -64,6 +71,7 @@ class Eyelets:
     psi_in: FloatArray
     mu: FloatArray
     size: float
+    compliance: float = 0.0
 
     @classmethod
     def build(cls, stack: Stack, cables: Cables) -> Eyelets:
@@ -78,7 +86,8 @@ class Eyelets:
             beta = float(cables.entry)
             # +y, tilted by beta towards the spine: the right cable is the mirror image
             psi_in = np.array([math.pi / 2 - beta, math.pi / 2 + beta])
-        return cls(n, params, psi_in, np.vstack([mus, mus]), size)
+        c = 0.0 if cables.stiffness is None else 1.0 / cables.stiffness
+        return cls(n, params, psi_in, np.vstack([mus, mus]), size, c)
 
     @property
     def frictionless(self) -> bool:
@@ -223,3 +232,18 @@ def chain(ey: Eyelets, a: FloatArray, held: BoolArray, sign: IntArray, actuator:
 def beyond(rho: FloatArray) -> FloatArray:
     """l (2, n): the length of each cable beyond each eyelet, sum_{k >= e} rho_k."""
     return np.asarray(np.cumsum(rho[:, ::-1], axis=1)[:, ::-1])
+
+
+def material(ey: Eyelets, rho: FloatArray, tensions: FloatArray) -> FloatArray:
+    """(2, n): the unstretched length rho_k / (1 + c T_k) of every piece (module
+    docstring); ``rho`` itself for an inextensible cable."""
+    if ey.compliance == 0.0:
+        return rho
+    return np.asarray(rho / (1.0 + ey.compliance * tensions))
+
+
+def stretch_rates(ey: Eyelets, rho: FloatArray,
+                  tensions: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """(dm/drho, dm/dT) (2, n) of :func:`material` per piece."""
+    w = 1.0 / (1.0 + ey.compliance * tensions)
+    return w, -ey.compliance * rho * w * w

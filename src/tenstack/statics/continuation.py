@@ -222,6 +222,8 @@ class Tracker:
         Only a path that reels in a taut cable can stall (``active`` lists the taut
         cables of length control; in tension control it is empty).
         """
+        if not self.mode.can_stall:
+            return False
         if w.stall is None and w.probed != w.s:
             w.probed = w.s
             found = locate_stall(self.m, w.st, w.s, path.u0.cables, path.du.cables,

@@ -61,6 +61,12 @@ class ControlMode(abc.ABC):
     #: the mode's name in results and JSON
     name: ClassVar[Mode]
 
+    @property
+    def can_stall(self) -> bool:
+        """Whether reeling in taut cables can stall (inextensible cables: the
+        continuation looks for a certified stall ahead)."""
+        return True
+
     @abc.abstractmethod
     def validate(self, values: ArrayLike) -> FloatArray:
         """The two cable values of a command, checked (``ValueError`` if invalid)."""

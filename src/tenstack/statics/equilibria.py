@@ -301,6 +301,8 @@ def kkt_residual(stack: Stack, eq: Equilibrium) -> float:
     if eq.constraints:
         r = max(r, float(np.abs(ce.g).max()), float(max(0.0, -float(mu.min()))))
     if eq.commanded is not None:
-        r = max(r, control_mode(eq.mode).constraint_residual(
-            cable_lengths(stack, eq.alphas), eq.tensions, eq.commanded))
+        # a compliant cable's winch holds its unstretched length
+        held = cable_lengths(stack, eq.alphas) if eq.friction is None or \
+            eq.friction.unstretched is None else eq.friction.unstretched
+        r = max(r, control_mode(eq.mode).constraint_residual(held, eq.tensions, eq.commanded))
     return r

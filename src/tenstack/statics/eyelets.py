@@ -45,8 +45,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tenstack.io.jsonio import json_ready
-from tenstack.statics.capstan import Chain, Eyelets, beyond, chain
+from tenstack.statics.capstan import Chain, Eyelets, beyond, chain, material, stretch_rates
 from tenstack.statics.command import Command, load_rate
+from tenstack.statics.compliance import stretch_rows, stretched
 from tenstack.statics.contacts import (
     Constraint,
     ConstraintEval,
@@ -103,6 +104,8 @@ class EyeletReport:
     states: tuple[tuple[str, ...], tuple[str, ...]]
     ratio: FloatArray
     events: tuple[EyeletEvent, ...] = ()
+    #: a compliant cable's unstretched lengths (2,) (what a winch holds); None: inextensible
+    unstretched: FloatArray | None = None
 
     def to_dict(self) -> dict[str, object]:
         """The JSON keys: ``piece_tensions``, ``wrap_angles``, ``eyelets`` per cable."""
@@ -110,11 +113,15 @@ class EyeletReport:
             return {side: [None if not np.isfinite(x) else float(x) for x in v[j]]
                     for j, side in enumerate(("left", "right"))}
 
-        return {"actuator_tensions": [float(v) for v in self.actuator],
-                "piece_tensions": rows(self.pieces), "wrap_angles": rows(self.wrap),
-                "tension_ratios": rows(self.ratio),
-                "eyelets": {"left": list(self.states[0]), "right": list(self.states[1])},
-                "eyelet_events": [e.to_dict() for e in self.events]}
+        out: dict[str, object] = {
+            "actuator_tensions": [float(v) for v in self.actuator],
+            "piece_tensions": rows(self.pieces), "wrap_angles": rows(self.wrap),
+            "tension_ratios": rows(self.ratio),
+            "eyelets": {"left": list(self.states[0]), "right": list(self.states[1])},
+            "eyelet_events": [e.to_dict() for e in self.events]}
+        if self.unstretched is not None:
+            out["unstretched_lengths"] = [float(v) for v in self.unstretched]
+        return out
 
 
 @dataclass(frozen=True)
@@ -219,7 +226,7 @@ class Setting:
     load: FloatArray
 
 
-def _system(m: StackModel, s: Setting, a: FloatArray, lam: FloatArray,
+def system(m: StackModel, s: Setting, a: FloatArray, lam: FloatArray,
             cons: list[Constraint], mus: FloatArray
             ) -> tuple[Chain, Eval, FloatArray, FloatArray, FloatArray, FloatArray,
                        tuple[FloatArray, ConstraintEval]]:
@@ -229,7 +236,7 @@ def _system(m: StackModel, s: Setting, a: FloatArray, lam: FloatArray,
     ce = evaluate_constraints(m, cons, a)
     n = m.n
     hj, he = np.nonzero(s.held)
-    ell = beyond(ev.rho)
+    ell = beyond(material(s.ey, ev.rho, ch.tensions))
     r = ev.grad - ce.grad.T @ mus if cons else ev.grad
     h = np.concatenate([ell[hj, he] - s.refs[hj, he], ce.g])
     # N = sum_k drho_k/dalpha (x) dT_k/dalpha: piece k lives in segment k only
@@ -242,6 +249,8 @@ def _system(m: StackModel, s: Setting, a: FloatArray, lam: FloatArray,
                   for j, e in zip(hj, he, strict=True)]).reshape(-1, n).T
     k, q = len(hj), len(cons)
     K = np.zeros((n + k + q, n + k + q))
+    if s.ey.compliance and k:
+        G, K[n:n + k, n:n + k] = stretch_rows(s.ey, ev, ch, hj, he)
     K[:n, :n] = jac
     K[:n, n:n + k] = C
     K[:n, n + k:] = -ce.grad.T
@@ -279,13 +288,14 @@ def newton_friction(m: StackModel, s: Setting, a: FloatArray, lam: FloatArray,
     ltol = 1e-13 * m.size
     n = m.n
     for _ in range(maxit):
-        ch, ev, r, h, jac, G, (K, ce) = _system(m, s, a, lam, con, mus)
+        ch, ev, r, h, jac, G, (K, ce) = system(m, s, a, lam, con, mus)
         scale = np.concatenate([s.actuator, ch.tensions.reshape(-1)])
         if not float(np.abs(scale).max(initial=0.0)) < 1e150:
             # capstan factors of a diverged pose: no tolerance to test against
             return Failure(Reason.NOT_CONVERGED, "Newton diverged (eyelet friction)")
         tol = gradient_tolerance(m, scale, s.load) + 1e-13 * float(np.abs(mus).sum()) * m.size
         if float(np.abs(r).max()) <= tol and (h.size == 0 or float(np.abs(h).max()) <= ltol):
+            jac, G = stretched(s.ey, K, jac, G)
             return FrictionState(a, s.actuator, active, ev, tuple(con), mus,
                                  ce if con else None, held=s.held, sign=s.sign, slack=s.slack,
                                  free=s.ey.mu == 0, chain=ch, jac=jac, grows=G, kkt=K)
@@ -306,14 +316,8 @@ def newton_friction(m: StackModel, s: Setting, a: FloatArray, lam: FloatArray,
     return Failure(Reason.NOT_CONVERGED, "Newton did not converge (eyelet friction)")
 
 
-def friction_tangent(st: FrictionState, du: Command) -> FloatArray:
-    """d alpha / ds along a command moving at ``du`` with the eyelet states held.
-
-    The Newton matrix at ``st`` times the tangent balances the rate of the
-    residual: the actuators' tensions act on the pieces they govern (tension
-    control), the winches change the held length at the base (length control),
-    the load changes its terms.
-    """
+def _tangent(st: FrictionState, du: Command) -> FloatArray:
+    """(d alpha / ds, d B / ds of the holding eyelets' multipliers): :func:`friction_tangent`."""
     assert st.chain is not None
     n = st.a.shape[0]
     ch, ev = st.chain, st.ev
@@ -329,15 +333,52 @@ def friction_tangent(st: FrictionState, du: Command) -> FloatArray:
     try:
         sol = np.linalg.solve(st.kkt, -np.concatenate([rate, hrate]))
     except np.linalg.LinAlgError:
-        return np.zeros(n)
-    return np.asarray(sol[:n])
+        return np.zeros(n + len(hj))
+    return np.asarray(sol[:n + len(hj)])
+
+
+def friction_tangent(st: FrictionState, du: Command) -> FloatArray:
+    """d alpha / ds along a command moving at ``du`` with the eyelet states held.
+
+    The Newton matrix at ``st`` times the tangent balances the rate of the
+    residual: the actuators' tensions act on the pieces they govern (tension
+    control), the winches change the held length at the base (length control),
+    the load changes its terms.
+    """
+    return np.asarray(_tangent(st, du)[:st.a.shape[0]])
+
+
+def piece_rates(st: FrictionState, ey: Eyelets, du: Command, length: bool) -> FloatArray:
+    """(2, n): the rates of the pieces' unstretched lengths along ``du``, the eyelet
+    states held (their lengths' rates for an inextensible cable); ``length``: length
+    control (the commands are lengths, no actuator tension governs a piece)."""
+    n = st.a.shape[0]
+    sol = _tangent(st, du)
+    da = sol[:n]
+    if not ey.compliance:
+        return np.asarray(st.ev.drho * da)
+    assert st.chain is not None
+    ch = st.chain
+    w, dm = stretch_rates(ey, st.ev.rho, ch.tensions)
+    hj, he = np.nonzero(st.held)
+    # the rate of every piece's governor: an actuator's command, or a multiplier
+    gov = np.zeros((2, n))
+    for j in (0, 1):
+        for k in range(n):
+            g = int(ch.governor[j, k])
+            if g < 0:
+                gov[j, k] = 0.0 if length else du.cables[j]
+            else:
+                gov[j, k] = sol[n + int(np.flatnonzero((hj == j) & (he == g))[0])]
+    dT = np.einsum("jkm,m->jk", ch.dtension, da) + ch.factor * gov
+    return np.asarray(w * st.ev.drho * da + dm * dT)
 
 
 def residual_of(st: FrictionState, s: Setting) -> float:
     """max |r| and |constraint| at a friction state (the equilibrium residual)."""
     ev = st.ev
     r = ev.grad - st.cev.grad.T @ st.mu if st.contacts and st.cev is not None else ev.grad
-    ell = beyond(ev.rho)
+    ell = beyond(material(s.ey, ev.rho, st.pieces))
     hj, he = np.nonzero(s.held)
     h = ell[hj, he] - s.refs[hj, he]
     out = float(np.abs(r).max())

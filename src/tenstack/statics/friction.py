@@ -38,7 +38,7 @@ from numpy.typing import ArrayLike
 
 from tenstack.model.cables import Cables
 from tenstack.model.stack import Stack
-from tenstack.statics.capstan import Eyelets, beyond, chain, wrap_angles
+from tenstack.statics.capstan import Eyelets, beyond, chain, material, wrap_angles
 from tenstack.statics.command import Command
 from tenstack.statics.contacts import Constraint
 from tenstack.statics.control import ControlMode, LengthControl, Mode, TensionControl
@@ -97,8 +97,12 @@ class FrictionControl(ControlMode):
     def taut(self, tensions: FloatArray) -> tuple[int, ...]:
         return self.base.taut(tensions)
 
+    @property
+    def can_stall(self) -> bool:
+        return not self.ey.compliance  # a compliant cable stretches instead
+
     def stall(self, st: State, failure: Failure) -> Failure:
-        return self.base.stall(st, failure)
+        return failure if self.ey.compliance else self.base.stall(st, failure)
 
     def constraint_residual(self, lengths: FloatArray, tensions: FloatArray,
                             commanded: FloatArray) -> float:
@@ -145,30 +149,48 @@ class FrictionControl(ControlMode):
         """The snap-through: a descent with ``st``'s piece tensions frozen, then the
         equilibrium with every eyelet slipping the way its cable moved (module docstring)."""
         fs = self.friction_state(m, st, u)
-        if not self.length:
-            # not a descent of Pi: the forces are no gradient (tenstack.statics.friction_fall)
-            a1, sign, stops, landed_ = fall_path(m, self.ey, fs, a0, u.cables, u.load)
+        if not self.length or self.ey.compliance:
+            # not a descent of Pi: the forces are no gradient (tenstack.statics.friction_fall);
+            # a compliant cable in length control falls with the tensions its stretch gives
+            act = fs.lam.copy() if self.length else u.cables
+            a1, sign, stops, landed_ = fall_path(m, self.ey, fs, a0, act, u.load,
+                                                 u.cables if self.length else None)
             cons: tuple[Constraint, ...] = stops
             mus = np.zeros(len(stops))
             if not landed_:
                 # the piece tensions where the motion stopped, frozen for the descent
-                pieces = chain(self.ey, a1, np.zeros_like(fs.held), sign, u.cables,
-                               np.zeros_like(fs.pieces), u.cables <= 0).tensions
+                pieces = chain(self.ey, a1, np.zeros_like(fs.held), sign, act,
+                               np.zeros_like(fs.pieces), act <= 0).tensions
                 near = descend(m, a1, pieces, u.load, False, stops)
                 if isinstance(near, Failure):
                     return near
                 a1, cons, mus = near.a, near.contacts, near.mu
-            return settle(m, self.ey, replace(fs, held=np.zeros_like(fs.held), sign=sign), a1,
-                          u, False, NEWTON_MAXIT, cons=cons, mu=mus)
+            return self._land(m, fs, a1, sign, u, cons, mus)
         landed = self.base.descend(m, a0, u, fs.lam, False, fs.contacts)
         if isinstance(landed, Failure):
             return landed
         before = beyond(fs.ev.rho)
         after = beyond(evaluate(m, landed.a, np.zeros(2), u.load).rho)
         sign = np.where(after <= before, SLIP_IN, SLIP_OUT)
+        return self._land(m, fs, landed.a, sign, u, landed.contacts, landed.mu)
+
+    def _land(self, m: StackModel, fs: FrictionState, a: FloatArray, sign: np.ndarray,
+              u: Command, cons: tuple[Constraint, ...], mus: FloatArray) -> Solved:
+        """The landing equilibrium of a fall that stopped at ``a`` (module docstring).
+
+        An eyelet the landing's correction moves against its slip direction sticks;
+        first it is taken to hold the length beyond it it had at the fold (its net
+        sliding over the fall reversed: as if it had held through the fall), and
+        where that has no equilibrium, the one it has where the fall stopped
+        (:func:`_landing`).
+        """
         held = np.zeros_like(fs.held)
-        return settle(m, self.ey, replace(fs, held=held, sign=sign), landed.a, u, self.length,
-                      NEWTON_MAXIT, cons=landed.contacts, mu=landed.mu)
+        first = settle(m, self.ey, replace(fs, held=held, sign=sign), a, u, self.length,
+                       NEWTON_MAXIT, cons=cons, mu=mus)
+        if isinstance(first, State):
+            return first
+        return settle(m, self.ey, _landing(m, fs, a, sign, u), a, u, self.length, NEWTON_MAXIT,
+                      cons=cons, mu=mus)
 
     def stationary_points(self, m: StackModel, a0: FloatArray, u: Command) -> list[State]:
         return []  # with friction the equilibria depend on the path: no set to enumerate
@@ -177,7 +199,10 @@ class FrictionControl(ControlMode):
         resid = super().residual(st, u)
         if self.length and st.active:
             act = list(st.active)
-            resid = max(resid, float(np.abs(st.ev.lengths[act] - u.cables[act]).max()))
+            lengths = st.ev.lengths
+            if self.ey.compliance and isinstance(st, FrictionState):
+                lengths = material(self.ey, st.ev.rho, st.pieces).sum(axis=1)
+            resid = max(resid, float(np.abs(lengths[act] - u.cables[act]).max()))
         return resid
 
     def report(self, m: StackModel, st: State) -> EyeletReport | None:
@@ -186,8 +211,11 @@ class FrictionControl(ControlMode):
         before = np.hstack([fs.lam[:, None], fs.pieces[:, :-1]])
         with np.errstate(divide="ignore", invalid="ignore"):
             ratio = np.where(fs.slack[:, None], np.nan, fs.pieces / before)
+        unstretched = None if not self.ey.compliance else material(
+            self.ey, fs.ev.rho, fs.pieces).sum(axis=1)
         return EyeletReport(fs.lam.copy(), fs.pieces.copy(), fs.chain.phi.copy(),
-                            fs.chain.sigma.copy(), eyelet_states(fs), ratio, fs.history)
+                            fs.chain.sigma.copy(), eyelet_states(fs), ratio, fs.history,
+                            unstretched)
 
     def resume(self, m: StackModel, st: State, report: EyeletReport | None,
                u: Command) -> State:
@@ -230,15 +258,31 @@ class FrictionLength(FrictionControl):
 def friction_mode(mode: ControlMode, stack: Stack, cables: Cables | None,
                   force: bool = False) -> ControlMode:
     """``mode`` with the eyelet friction of ``cables``; ``mode`` itself when every mu = 0
-    (the frictionless code path, unchanged) unless ``force`` (tests: the friction
-    machinery at mu = 0)."""
-    if cables is None or (cables.frictionless and not force):
+    and the cables are inextensible (the frictionless code path, unchanged) unless
+    ``force`` (tests: the friction machinery at mu = 0)."""
+    if cables is None or (cables.frictionless and cables.stiffness is None and not force):
         return mode
     if isinstance(mode, FrictionControl):
         mode = mode.base
     ey = Eyelets.build(stack, cables)
     cls = FrictionLength if isinstance(mode, LengthControl) else FrictionTension
     return cls(model(stack), ey)
+
+
+def _landing(m: StackModel, fs: FrictionState, a: FloatArray, sign: np.ndarray,
+             u: Command) -> FrictionState:
+    """The state the landing of a fall is settled from: every eyelet slipping the way
+    its cable moved, at the landing pose ``a``.
+
+    The cable slid through every eyelet during the fall, so an eyelet that sticks
+    at the landing holds the length beyond it *there* (not the one it had at the
+    fold, which it could only regain by sliding back: the landing of the latching
+    design at mu = 0.1 diverged on that), and the landing's Newton correction is
+    judged against its slip direction from there.
+    """
+    ev = evaluate(m, a, np.zeros(2), u.load)
+    return replace(fs, a=np.asarray(a, float).copy(), ev=ev, held=np.zeros_like(fs.held),
+                   sign=np.asarray(sign, np.int64))
 
 
 def at_pose(m: StackModel, ey: Eyelets, st: State, held: np.ndarray, sign: np.ndarray,
@@ -250,7 +294,7 @@ def at_pose(m: StackModel, ey: Eyelets, st: State, held: np.ndarray, sign: np.nd
     n = m.n
     slack = ~np.isin(np.arange(2), st.active) if length else u.cables <= 0
     held = held & ~slack[:, None]
-    refs = beyond(st.ev.rho)
+    refs = beyond(st.ev.rho if pieces is None else material(ey, st.ev.rho, pieces))
     if length:
         held[~slack, 0] = True
         refs[:, 0] = np.where(slack, refs[:, 0], u.cables)

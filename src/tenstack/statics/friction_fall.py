@@ -29,8 +29,9 @@ from __future__ import annotations
 import numpy as np
 
 from tenstack.statics.capstan import Eyelets, beyond, chain
+from tenstack.statics.compliance import stretched
 from tenstack.statics.contacts import Stop
-from tenstack.statics.eyelets import SLIP_IN, SLIP_OUT, FrictionState
+from tenstack.statics.eyelets import SLIP_IN, SLIP_OUT, FrictionState, Setting, system
 from tenstack.statics.model import FloatArray, StackModel, evaluate
 from tenstack.statics.solvers import feasible_here
 
@@ -40,10 +41,12 @@ MAX_STEP = 0.05
 STEP_TOL = 1e-11
 #: Steps of the fall at most.
 MAX_STEPS = 300
+#: Newton iterations for a compliant cable's tension at one pose of the fall.
+WINCH_MAXIT = 50
 
 
 def fall_path(m: StackModel, ey: Eyelets, fs: FrictionState, a0: FloatArray,
-              actuator: FloatArray, load: FloatArray
+              actuator: FloatArray, load: FloatArray, winch: FloatArray | None = None
               ) -> tuple[FloatArray, np.ndarray, tuple[Stop, ...], bool]:
     """(landing pose, slip directions (2, n), the stops it lands on, whether it landed)
     of the fall from a0 (module docstring); not landed: the motion stopped where two
@@ -51,6 +54,9 @@ def fall_path(m: StackModel, ey: Eyelets, fs: FrictionState, a0: FloatArray,
 
     Tension control: ``actuator`` the actuators' tensions; ``fs`` the equilibrium
     the fall leaves (its lengths beyond the eyelets give the slip directions).
+    Length control with a compliant cable: ``winch`` the commanded (unstretched)
+    lengths, the tensions those the cables' stretch gives at every pose of the
+    fall (:func:`_winch_forces`; ``actuator`` unused).
     """
     n = m.n
     a = np.asarray(a0, float).copy()
@@ -60,11 +66,17 @@ def fall_path(m: StackModel, ey: Eyelets, fs: FrictionState, a0: FloatArray,
     slack = actuator <= 0
     stops = m.stops
     scale = m.stiffness * m.size**2 + float(np.abs(actuator).sum()) * m.size
+    lam = np.zeros((2, n))
+    if winch is not None:
+        lam[:, 0] = fs.pieces[:, 0]
     for _ in range(MAX_STEPS):
-        ch = chain(ey, a, held, sign, actuator, np.zeros((2, n)), slack)
-        ev = evaluate(m, a, ch.tensions, load)
-        r = ev.grad
-        J = ev.hess + np.einsum("ji,jim->im", ev.drho, ch.dtension)
+        if winch is None:
+            ch = chain(ey, a, held, sign, actuator, np.zeros((2, n)), slack)
+            ev = evaluate(m, a, ch.tensions, load)
+            r = ev.grad
+            J = ev.hess + np.einsum("ji,jim->im", ev.drho, ch.dtension)
+        else:
+            r, J = _winch_forces(m, ey, a, sign, winch, load, lam)
         S = 0.5 * (J + J.T)
         at_stop = np.abs(a) >= stops - 1e-15
         # a joint on its stop stays there while the force presses it on
@@ -90,6 +102,32 @@ def fall_path(m: StackModel, ey: Eyelets, fs: FrictionState, a0: FloatArray,
         if big <= STEP_TOL:
             break
     return a, sign, _on_stops(m, a), True
+
+
+def _winch_forces(m: StackModel, ey: Eyelets, a: FloatArray, sign: np.ndarray,
+                  winch: FloatArray, load: FloatArray,
+                  lam: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """(r, J) at ``a`` of compliant cables held by their winches at the unstretched
+    lengths ``winch``, every eyelet slipping by ``sign``: each taut cable's tension
+    (its first piece's, ``lam[:, 0]``, updated in place) solves M_0(alpha, T) = L by
+    Newton (M_0 falls with T: a root from the last one), a cable shorter than L is
+    slack; J is the Schur complement with the tensions following alpha
+    (:func:`tenstack.statics.compliance.stretched`)."""
+    n = m.n
+    taut = evaluate(m, a, np.zeros(2), load).lengths > winch
+    held = np.zeros((2, n), bool)
+    held[taut, 0] = True
+    refs = np.zeros((2, n))
+    refs[:, 0] = winch
+    s = Setting(ey, held, sign, ~taut, refs, np.zeros(2), load)
+    lam[~taut, 0] = 0.0
+    k = int(taut.sum())
+    for _ in range(WINCH_MAXIT):
+        _ch, _ev, r, h, jac, G, (K, _ce) = system(m, s, a, lam, [], np.zeros(0))
+        if not k or float(np.abs(h).max()) <= 1e-13 * m.size:
+            break
+        lam[taut, 0] = np.maximum(lam[taut, 0] - np.linalg.solve(K[n:, n:], h), 0.0)
+    return r, stretched(ey, K, jac, G)[0]
 
 
 def _on_stops(m: StackModel, a: FloatArray) -> tuple[Stop, ...]:

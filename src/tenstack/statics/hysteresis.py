@@ -23,6 +23,11 @@ dissipated work. Both sides are integrated here independently (trapezoids
 over the steps) and ``balance`` is their difference (the quadrature's error,
 O(step^2), plus what snap-throughs dissipate dynamically, which the
 quasi-static integrals do not see: ``snaps`` says how many occurred).
+That part is ``snap_release``, the balance of the steps that hold a
+snap-through: at a jump the mechanism moves fast at a fixed command, and
+what the fall dissipates (friction while it slides, and whatever damps it)
+is the release of energy over the jump; the rest, ``balance -
+snap_release``, is the quadrature's error alone and shrinks with the step.
 """
 
 from __future__ import annotations
@@ -54,7 +59,9 @@ class HysteresisLoop:
     the cycle, ``load_work`` the tip load's, ``energy_change`` the spring
     energy's, ``dissipated`` (2, n) each eyelet's dissipated work (per cable,
     base first), ``balance`` = actuator_work + load_work - energy_change -
-    sum(dissipated). ``trajectory`` is the path itself (eyelet states per row).
+    sum(dissipated); ``snap_release`` the part of it on the steps with a
+    snap-through (what the jumps released, module docstring).
+    ``trajectory`` is the path itself (eyelet states per row).
     """
 
     mode: Mode
@@ -71,6 +78,7 @@ class HysteresisLoop:
     energy_change: float
     dissipated: FloatArray
     balance: float
+    snap_release: float
     snaps: int
     success: bool
     reason: str
@@ -89,7 +97,8 @@ class HysteresisLoop:
                 "energy_change": self.energy_change, "dissipated": self.total_dissipated,
                 "dissipated_per_eyelet": {"left": [float(v) for v in self.dissipated[0]],
                                           "right": [float(v) for v in self.dissipated[1]]},
-                "balance": self.balance, "snap_throughs": self.snaps}
+                "balance": self.balance, "snap_release": self.snap_release,
+                "snap_throughs": self.snaps}
 
     def csv_rows(self) -> tuple[list[str], list[list[object]]]:
         """Header and rows of the loop's CSV: one row per command."""
@@ -152,12 +161,20 @@ def hysteresis(stack: Stack, cables: Cables, mode: Mode = "tension", cable: str 
             ell[i] = beyond(evaluate(m, tr.alphas[i], np.zeros(2), load).rho)
     upper = np.concatenate([actuator[:, :, None], pieces[:, :, :-1]], axis=2)
     drop = upper - pieces                       # T_{e-1} - T_e, (S, 2, n)
-    dissipated = np.sum(0.5 * (drop[1:] + drop[:-1]) * -(ell[1:] - ell[:-1]), axis=0)
+    per_eyelet = 0.5 * (drop[1:] + drop[:-1]) * -(ell[1:] - ell[:-1])  # (S - 1, 2, n)
+    dissipated = np.sum(per_eyelet, axis=0)
     dL = np.diff(tr.lengths, axis=0)
-    work = float(np.sum(-0.5 * (actuator[1:] + actuator[:-1]) * dL))
+    step_work = np.sum(-0.5 * (actuator[1:] + actuator[:-1]) * dL, axis=1)
+    work = float(np.sum(step_work))
     dp = np.diff(tr.tips, axis=0)
-    load_work = float(np.sum(dp[:, :2] @ load[:2]) + load[2] * np.sum(dp[:, 2]))
+    step_load = dp[:, :2] @ load[:2] + load[2] * dp[:, 2]
+    load_work = float(np.sum(step_load))
     de = float(tr.energy[-1] - tr.energy[0])
+    # each step's balance; a step with a snap-through (snap.step i: from row i - 1 to i)
+    # also holds what the jump released
+    step_balance = step_work + step_load - np.diff(tr.energy) - per_eyelet.sum(axis=(1, 2))
+    jumps = sorted({s.step for s in tr.snaps})
+    released = float(np.sum(step_balance[[i - 1 for i in jumps]])) if jumps else 0.0
     half = steps - 1
     up, down = tr.tips[:half + 1], tr.tips[half:][::-1]
     width_angle = float(np.nanmax(np.abs(up[:, 2] - down[:, 2])))
@@ -166,5 +183,5 @@ def hysteresis(stack: Stack, cables: Cables, mode: Mode = "tension", cable: str 
     return HysteresisLoop(control_mode(mode).name, cable, cmds[:, j].copy(), loading,
                           tr.tips.copy(), actuator, tr.lengths.copy(), width_angle,
                           width_position, work, load_work, de, dissipated,
-                          work + load_work - de - float(dissipated.sum()), len(tr.snaps),
-                          tr.success, tr.reason, tr)
+                          work + load_work - de - float(dissipated.sum()), released,
+                          len(tr.snaps), tr.success, tr.reason, tr)

@@ -33,7 +33,7 @@ import numpy as np
 
 from tenstack.kinematics.clearance import feature_valid, smallest_gap, touching
 from tenstack.model.stack import segment_names
-from tenstack.statics.capstan import Eyelets, beyond
+from tenstack.statics.capstan import Eyelets, beyond, material
 from tenstack.statics.command import Command
 from tenstack.statics.contacts import ACTIVATE_RTOL, Constraint, Touch
 from tenstack.statics.eyelets import (
@@ -43,8 +43,8 @@ from tenstack.statics.eyelets import (
     FrictionState,
     Setting,
     eyelet_states,
-    friction_tangent,
     newton_friction,
+    piece_rates,
 )
 from tenstack.statics.failures import Failure, Reason
 from tenstack.statics.model import FloatArray, StackModel, evaluate
@@ -87,7 +87,7 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
     trial, its lengths beyond every eyelet the references of those that stick.
     """
     n = m.n
-    start = beyond(prev.ev.rho)
+    start = beyond(material(ey, prev.ev.rho, prev.pieces))
     held, sign, winch = prev.held.copy(), prev.sign.copy(), prev.winch.copy()
     lam = prev.pieces.copy()
     cons = prev.contacts if cons is None else tuple(cons)
@@ -164,6 +164,8 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
                 else:
                     active.add(add[0])
                     lam[add[0], 0] = 0.0
+                    if ey.compliance:
+                        _taut_from_slack(ey, prev, u, add[0], start, held, lam)
                 continue
         du = Command(u.cables - prev.command, u.force - prev.load[:2],
                      u.moment - float(prev.load[2]))
@@ -171,7 +173,7 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
         # contacts change the rate jumps (a kink the contact halving locates)
         smooth = {c.key for c in res.contacts} == {c.key for c in prev.contacts}
         change = _inconsistent(res, s, start, length, du if by_rate else None,
-                               fresh if smooth else None)
+                               fresh if smooth else None, _locked(res))
         if change is not None:
             j, e, state, late = change
             turned |= late
@@ -194,8 +196,40 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
     return Failure(Reason.DEGENERATE, "no consistent eyelet states")
 
 
+def _taut_from_slack(ey: Eyelets, prev: FrictionState, u: Command, j: int,
+                     start: FloatArray, held: np.ndarray, lam: FloatArray) -> None:
+    """A compliant cable going taut (length control): it starts sticking at every
+    eyelet with friction, from zero tension (in place: ``start``, ``held``, ``lam``).
+
+    A slack cable has no tension to hold its cable anywhere, so nothing
+    distinguishes its pieces: its unstretched length L is taken spread over them
+    in proportion to their lengths at the step's start (uniform slack; the
+    continuation's halving puts that start at the onset, where the slack is
+    nil). From there the stack's motion stretches the pieces, their tensions
+    follow from the stretches (T = EA (rho/m - 1)), and the cone decides which
+    eyelet slips: the state an inextensible cable lacks (module docstring).
+    """
+    ell = beyond(prev.ev.rho)[j]
+    start[j] = ell * (u.cables[j] / ell[0])
+    held[j, 1:] = ey.mu[j, 1:] > 0
+    lam[j] = 0.0
+
+
+def _locked(st: FrictionState) -> bool:
+    """Whether the constraints that stay put as the command moves -- sticking eyelets
+    and contacts, not the winches of length control -- leave the stack no free
+    motion (their gradients span every joint)."""
+    rows = st.rows()
+    n = st.a.shape[0]
+    if st.active and len(st.grows):
+        hj, he = np.nonzero(st.held)
+        winch = np.isin(hj, st.active) & (he == 0)
+        rows = np.delete(rows, np.flatnonzero(winch), axis=0)
+    return bool(len(rows) >= n and int(np.linalg.matrix_rank(rows)) == n)
+
+
 def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool,
-                  du: Command | None, fresh: np.ndarray | None = None
+                  du: Command | None, fresh: np.ndarray | None = None, locked: bool = False
                   ) -> tuple[int, int, int, bool] | None:
     """The first eyelet (base first) whose state the solution contradicts, its new
     state (0: stick, or the slip direction) and whether by the rate at the step's
@@ -214,10 +248,21 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool
     with a step of 0.5 N). Not for a cable loaded from slack this step
     (``fresh``): it slips the way it moved from the step's start; not at all
     where ``fresh`` is None (the contacts changed over the step).
+
+    Where the state is ``locked`` (the contacts and sticking eyelets leave no free
+    motion, :func:`_locked`) no slipping eyelet is made to stick: the cable can
+    slide nowhere, so sticking or slipping there gives the same pose and differs
+    only in how the tension is shared, and sticking would leave it indeterminate
+    (more conditions than joints: the Newton system is singular). It is taken as
+    slipping, the determinate state of impending slip, as an eyelet on the cone
+    without sliding is (:func:`settle`). (The latching design h = 0.6, 0.25, 0.7,
+    l = 1, 0.5 at mu = 0.1, loaded past T = 0.668, lies on C's plate with two
+    vertices of A's: the step's closing of the second gap moved the base
+    eyelet's length by 3e-11, and its stick diverged.)
     """
     assert st.chain is not None
     T, phi, mu = st.pieces, st.chain.phi, s.ey.mu
-    ell = beyond(st.ev.rho)
+    ell = beyond(material(s.ey, st.ev.rho, T))
     tol_l = SLIDE_RTOL * s.ey.size
     rate: FloatArray | None = None
     floor = 0.0
@@ -237,16 +282,18 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool
             moved = ell[j, e] - start[j, e]
             if abs(moved) <= tol_l and du is not None:
                 if rate is None:
-                    rate, floor = _sliding_rates(st, du)
+                    rate, floor = _sliding_rates(st, s.ey, du, length)
                 moved = float(rate[j, e])
                 moved = 0.0 if abs(moved) <= floor else 2.0 * tol_l * float(np.sign(moved))
+            if locked:
+                continue
             if (s.sign[j, e] == SLIP_IN and moved > tol_l) or \
                     (s.sign[j, e] == SLIP_OUT and moved < -tol_l):
                 return j, e, 0, False
             if du is None or fresh is None or fresh[j]:
                 continue
             if rate is None:
-                rate, floor = _sliding_rates(st, du)
+                rate, floor = _sliding_rates(st, s.ey, du, length)
             # (a rate below SLIDE_RTOL x size per unit step is none: bodies that lock
             # the stack leave only round-off)
             if float(rate[j, e]) * s.sign[j, e] > max(floor, tol_l):
@@ -254,13 +301,14 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool
     return None
 
 
-def _sliding_rates(st: FrictionState, du: Command) -> tuple[FloatArray, float]:
-    """The rates of the lengths beyond the eyelets along ``du`` (states held), and the
-    rate below which there is none (RATE_RTOL x the pieces' rates; at a fold the
-    tangent is unbounded and so is this floor: no rate counts there)."""
+def _sliding_rates(st: FrictionState, ey: Eyelets, du: Command,
+                   length: bool) -> tuple[FloatArray, float]:
+    """The rates of the (unstretched) lengths beyond the eyelets along ``du`` (states
+    held), and the rate below which there is none (RATE_RTOL x the pieces' rates; at a
+    fold the tangent is unbounded and so is this floor: no rate counts there)."""
     with np.errstate(over="ignore", invalid="ignore"):
-        piece_rates = st.ev.drho * friction_tangent(st, du)
-        return beyond(piece_rates), float(np.abs(piece_rates).sum()) * RATE_RTOL
+        rates = piece_rates(st, ey, du, length)
+        return beyond(rates), float(np.abs(rates).sum()) * RATE_RTOL
 
 
 def _touches(m: StackModel, a_ref: FloatArray, st: FrictionState
