@@ -28,6 +28,9 @@ snap-through: at a jump the mechanism moves fast at a fixed command, and
 what the fall dissipates (friction while it slides, and whatever damps it)
 is the release of energy over the jump; the rest, ``balance -
 snap_release``, is the quadrature's error alone and shrinks with the step.
+The integrals are those of inextensible cables: with a compliant one
+(``Cables(stiffness=EA)``) the cables' strain energy is not in E and the
+lengths are the stretched ones, so the balance holds to O(T/EA) only.
 """
 
 from __future__ import annotations

@@ -173,7 +173,7 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
         # contacts change the rate jumps (a kink the contact halving locates)
         smooth = {c.key for c in res.contacts} == {c.key for c in prev.contacts}
         change = _inconsistent(res, s, start, length, du if by_rate else None,
-                               fresh if smooth else None, _locked(res))
+                               fresh if smooth else None)
         if change is not None:
             j, e, state, late = change
             turned |= late
@@ -229,7 +229,7 @@ def _locked(st: FrictionState) -> bool:
 
 
 def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool,
-                  du: Command | None, fresh: np.ndarray | None = None, locked: bool = False
+                  du: Command | None, fresh: np.ndarray | None = None
                   ) -> tuple[int, int, int, bool] | None:
     """The first eyelet (base first) whose state the solution contradicts, its new
     state (0: stick, or the slip direction) and whether by the rate at the step's
@@ -249,7 +249,7 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool
     (``fresh``): it slips the way it moved from the step's start; not at all
     where ``fresh`` is None (the contacts changed over the step).
 
-    Where the state is ``locked`` (the contacts and sticking eyelets leave no free
+    Where the state is locked (the contacts and sticking eyelets leave no free
     motion, :func:`_locked`) no slipping eyelet is made to stick: the cable can
     slide nowhere, so sticking or slipping there gives the same pose and differs
     only in how the tension is shared, and sticking would leave it indeterminate
@@ -266,6 +266,7 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool
     tol_l = SLIDE_RTOL * s.ey.size
     rate: FloatArray | None = None
     floor = 0.0
+    locked: bool | None = None  # found when first needed (an SVD)
     for e in range(T.shape[1]):
         for j in (0, 1):
             if s.slack[j] or mu[j, e] == 0 or (length and e == 0):
@@ -285,10 +286,11 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool
                     rate, floor = _sliding_rates(st, s.ey, du, length)
                 moved = float(rate[j, e])
                 moved = 0.0 if abs(moved) <= floor else 2.0 * tol_l * float(np.sign(moved))
-            if locked:
-                continue
             if (s.sign[j, e] == SLIP_IN and moved > tol_l) or \
                     (s.sign[j, e] == SLIP_OUT and moved < -tol_l):
+                locked = _locked(st) if locked is None else locked
+                if locked:
+                    continue
                 return j, e, 0, False
             if du is None or fresh is None or fresh[j]:
                 continue
@@ -297,6 +299,9 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool
             # (a rate below SLIDE_RTOL x size per unit step is none: bodies that lock
             # the stack leave only round-off)
             if float(rate[j, e]) * s.sign[j, e] > max(floor, tol_l):
+                locked = _locked(st) if locked is None else locked
+                if locked:
+                    continue
                 return j, e, 0, True
     return None
 
