@@ -41,10 +41,12 @@ def test_the_newton_matrix_of_a_compliant_cable_is_the_derivative_of_its_system(
     assert np.abs(K[3:, 3:]).max() > 1e-3  # the compliance block is there
 
 
-def test_inextensible_is_the_default_and_the_s_bend_stays_a_typed_failure():
+def test_inextensible_is_the_default():
+    # (the inextensible S-bend stays a typed failure: test_friction_events)
     assert Cables().stiffness is None and cables_from_table({"friction": 0.1}).stiffness is None
-    eq = statics.equilibrium(STACK, lengths=S_BEND, cables=Cables(0.1))
-    assert not eq.success and "a cable going taut under friction" in eq.reason
+    assert Eyelets.build(STACK, Cables(0.1)).compliance == 0.0
+    assert "stiffness" not in Cables(0.1).to_table()
+    assert cables_from_table(Cables(0.1, stiffness=7.0).to_table()) == Cables(0.1, stiffness=7.0)
 
 
 def test_a_compliant_cable_reaches_the_s_bend_and_holds_its_unstretched_lengths():
