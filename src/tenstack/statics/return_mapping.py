@@ -141,7 +141,10 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
         res = newton_friction(m, s, a, lam, cons, mus, act, maxit)
         if isinstance(res, Failure):
             if length and len(active) < 2 and res.reason is not Reason.ZERO_LENGTH:
-                active |= {0, 1}  # maybe both cables must be taut
+                for j in {0, 1} - active:  # maybe both cables must be taut
+                    active.add(j)
+                    if ey.compliance:
+                        _taut_from_slack(ey, prev, u, j, start, held, lam)
                 continue
             return res
         assert res.chain is not None
