@@ -137,3 +137,16 @@ def test_the_cable_stiffness_flag_at_the_cli(capsys):
     assert main([*args, "--cable-stiffness", "-1"]) == 2
     err = capsys.readouterr().err
     assert "cable stiffness EA must be a finite number > 0" in err and "Traceback" not in err
+
+
+def test_a_compliant_cycle_balances_the_actuator_work_with_strain_energy_and_friction():
+    # with g(T) = T + T^2/2EA, the unstretched lengths and the strain energy
+    # (statics.hysteresis docstring) the balance is the quadrature's error: O(step^2)
+    from tenstack.statics.hysteresis import hysteresis
+
+    bal = []
+    for steps in (21, 41):
+        lp = hysteresis(STACK, Cables(0.2, stiffness=20.0), "length", "left", 0.3, steps)
+        assert lp.success and lp.snaps == 0 and lp.total_dissipated > 1e-3
+        bal.append(abs(lp.balance) / lp.total_dissipated)
+    assert bal[1] < 5e-6 and bal[0] / bal[1] > 3.0

@@ -28,9 +28,11 @@ snap-through: at a jump the mechanism moves fast at a fixed command, and
 what the fall dissipates (friction while it slides, and whatever damps it)
 is the release of energy over the jump; the rest, ``balance -
 snap_release``, is the quadrature's error alone and shrinks with the step.
-The integrals are those of inextensible cables: with a compliant one
-(``Cables(stiffness=EA)``) the cables' strain energy is not in E and the
-lengths are the stretched ones, so the balance holds to O(T/EA) only.
+A compliant cable (``Cables(stiffness=EA)``, c = 1/EA, piece k of unstretched
+length m_k: rho_k = m_k (1 + c T_k)) has sum_k T_k drho_k = sum_k g(T_k) dm_k + dU
+with g(T) = T + c T^2 / 2 and U = sum_k c m_k T_k^2 / 2 its strain energy, so
+the same identity holds with g(T) for T, the unstretched lengths M_e beyond
+the eyelets for l_e (M_0 the length the actuator pays out) and E + U for E.
 """
 
 from __future__ import annotations
@@ -44,7 +46,7 @@ from tenstack.model.cables import Cables
 from tenstack.model.stack import Stack
 from tenstack.statics.capstan import beyond
 from tenstack.statics.control import Mode, control_mode
-from tenstack.statics.model import FloatArray, evaluate, load_vector, model
+from tenstack.statics.model import FloatArray, StackModel, evaluate, load_vector, model
 from tenstack.statics.results import Trajectory
 from tenstack.statics.trajectory import trajectory
 
@@ -140,6 +142,20 @@ def cycle_commands(stack: Stack, mode: Mode, cable: str, amplitude: float,
     return np.concatenate([out, out[-2::-1]])
 
 
+def _compliant(m: StackModel, ea: float, tr: Trajectory, pieces: FloatArray,
+               ell: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """A compliant cable's side of the work (module docstring): ``ell`` (S, 2, n) made
+    the unstretched lengths beyond the eyelets (in place); returns E + U, the strain
+    energy added, and the unstretched lengths paid out (S, 2)."""
+    strain = np.zeros(len(tr.energy))
+    for i in np.flatnonzero(tr.ok):
+        rho = evaluate(m, tr.alphas[i], np.zeros(2), np.zeros(3)).rho
+        unstretched = rho / (1.0 + pieces[i] / ea)
+        ell[i] = beyond(unstretched)
+        strain[i] = float(np.sum(0.5 * unstretched * pieces[i] ** 2 / ea))
+    return tr.energy + strain, np.where(tr.ok[:, None], ell[:, :, 0], np.nan)
+
+
 def hysteresis(stack: Stack, cables: Cables, mode: Mode = "tension", cable: str = "left",
                amplitude: float = 1.0, steps: int = 101, tip_force: ArrayLike = (0.0, 0.0),
                tip_moment: float = 0.0) -> HysteresisLoop:
@@ -162,20 +178,25 @@ def hysteresis(stack: Stack, cables: Cables, mode: Mode = "tension", cable: str 
             pieces[i] = np.repeat(np.asarray(tr.tensions[i])[:, None], m.n, axis=1)
         if tr.ok[i]:
             ell[i] = beyond(evaluate(m, tr.alphas[i], np.zeros(2), load).rho)
+    energy, lengths = tr.energy, tr.lengths
+    if cables.stiffness is not None:
+        energy, lengths = _compliant(m, cables.stiffness, tr, pieces, ell)
+        actuator = actuator + 0.5 * actuator**2 / cables.stiffness   # g(T), in place of T
+        pieces = pieces + 0.5 * pieces**2 / cables.stiffness
     upper = np.concatenate([actuator[:, :, None], pieces[:, :, :-1]], axis=2)
     drop = upper - pieces                       # T_{e-1} - T_e, (S, 2, n)
     per_eyelet = 0.5 * (drop[1:] + drop[:-1]) * -(ell[1:] - ell[:-1])  # (S - 1, 2, n)
     dissipated = np.sum(per_eyelet, axis=0)
-    dL = np.diff(tr.lengths, axis=0)
+    dL = np.diff(lengths, axis=0)
     step_work = np.sum(-0.5 * (actuator[1:] + actuator[:-1]) * dL, axis=1)
     work = float(np.sum(step_work))
     dp = np.diff(tr.tips, axis=0)
     step_load = dp[:, :2] @ load[:2] + load[2] * dp[:, 2]
     load_work = float(np.sum(step_load))
-    de = float(tr.energy[-1] - tr.energy[0])
+    de = float(energy[-1] - energy[0])
     # each step's balance; a step with a snap-through (snap.step i: from row i - 1 to i)
     # also holds what the jump released
-    step_balance = step_work + step_load - np.diff(tr.energy) - per_eyelet.sum(axis=(1, 2))
+    step_balance = step_work + step_load - np.diff(energy) - per_eyelet.sum(axis=(1, 2))
     jumps = sorted({s.step for s in tr.snaps})
     released = float(np.sum(step_balance[[i - 1 for i in jumps]])) if jumps else 0.0
     half = steps - 1
