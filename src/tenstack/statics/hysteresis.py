@@ -23,6 +23,16 @@ dissipated work. Both sides are integrated here independently (trapezoids
 over the steps) and ``balance`` is their difference (the quadrature's error,
 O(step^2), plus what snap-throughs dissipate dynamically, which the
 quasi-static integrals do not see: ``snaps`` says how many occurred).
+That part is ``snap_release``, the balance of the steps that hold a
+snap-through: at a jump the mechanism moves fast at a fixed command, and
+what the fall dissipates (friction while it slides, and whatever damps it)
+is the release of energy over the jump; the rest, ``balance -
+snap_release``, is the quadrature's error alone and shrinks with the step.
+A compliant cable (``Cables(stiffness=EA)``, c = 1/EA, piece k of unstretched
+length m_k: rho_k = m_k (1 + c T_k)) has sum_k T_k drho_k = sum_k g(T_k) dm_k + dU
+with g(T) = T + c T^2 / 2 and U = sum_k c m_k T_k^2 / 2 its strain energy, so
+the same identity holds with g(T) for T, the unstretched lengths M_e beyond
+the eyelets for l_e (M_0 the length the actuator pays out) and E + U for E.
 """
 
 from __future__ import annotations
@@ -36,7 +46,7 @@ from tenstack.model.cables import Cables
 from tenstack.model.stack import Stack
 from tenstack.statics.capstan import beyond
 from tenstack.statics.control import Mode, control_mode
-from tenstack.statics.model import FloatArray, evaluate, load_vector, model
+from tenstack.statics.model import FloatArray, StackModel, evaluate, load_vector, model
 from tenstack.statics.results import Trajectory
 from tenstack.statics.trajectory import trajectory
 
@@ -54,7 +64,9 @@ class HysteresisLoop:
     the cycle, ``load_work`` the tip load's, ``energy_change`` the spring
     energy's, ``dissipated`` (2, n) each eyelet's dissipated work (per cable,
     base first), ``balance`` = actuator_work + load_work - energy_change -
-    sum(dissipated). ``trajectory`` is the path itself (eyelet states per row).
+    sum(dissipated); ``snap_release`` the part of it on the steps with a
+    snap-through (what the jumps released, module docstring).
+    ``trajectory`` is the path itself (eyelet states per row).
     """
 
     mode: Mode
@@ -71,6 +83,7 @@ class HysteresisLoop:
     energy_change: float
     dissipated: FloatArray
     balance: float
+    snap_release: float
     snaps: int
     success: bool
     reason: str
@@ -89,7 +102,8 @@ class HysteresisLoop:
                 "energy_change": self.energy_change, "dissipated": self.total_dissipated,
                 "dissipated_per_eyelet": {"left": [float(v) for v in self.dissipated[0]],
                                           "right": [float(v) for v in self.dissipated[1]]},
-                "balance": self.balance, "snap_throughs": self.snaps}
+                "balance": self.balance, "snap_release": self.snap_release,
+                "snap_throughs": self.snaps}
 
     def csv_rows(self) -> tuple[list[str], list[list[object]]]:
         """Header and rows of the loop's CSV: one row per command."""
@@ -128,6 +142,20 @@ def cycle_commands(stack: Stack, mode: Mode, cable: str, amplitude: float,
     return np.concatenate([out, out[-2::-1]])
 
 
+def _compliant(m: StackModel, ea: float, tr: Trajectory, pieces: FloatArray,
+               ell: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """A compliant cable's side of the work (module docstring): ``ell`` (S, 2, n) made
+    the unstretched lengths beyond the eyelets (in place); returns E + U, the strain
+    energy added, and the unstretched lengths paid out (S, 2)."""
+    strain = np.zeros(len(tr.energy))
+    for i in np.flatnonzero(tr.ok):
+        rho = evaluate(m, tr.alphas[i], np.zeros(2), np.zeros(3)).rho
+        unstretched = rho / (1.0 + pieces[i] / ea)
+        ell[i] = beyond(unstretched)
+        strain[i] = float(np.sum(0.5 * unstretched * pieces[i] ** 2 / ea))
+    return tr.energy + strain, np.where(tr.ok[:, None], ell[:, :, 0], np.nan)
+
+
 def hysteresis(stack: Stack, cables: Cables, mode: Mode = "tension", cable: str = "left",
                amplitude: float = 1.0, steps: int = 101, tip_force: ArrayLike = (0.0, 0.0),
                tip_moment: float = 0.0) -> HysteresisLoop:
@@ -150,14 +178,27 @@ def hysteresis(stack: Stack, cables: Cables, mode: Mode = "tension", cable: str 
             pieces[i] = np.repeat(np.asarray(tr.tensions[i])[:, None], m.n, axis=1)
         if tr.ok[i]:
             ell[i] = beyond(evaluate(m, tr.alphas[i], np.zeros(2), load).rho)
+    energy, lengths = tr.energy, tr.lengths
+    if cables.stiffness is not None:
+        energy, lengths = _compliant(m, cables.stiffness, tr, pieces, ell)
+        actuator = actuator + 0.5 * actuator**2 / cables.stiffness   # g(T), in place of T
+        pieces = pieces + 0.5 * pieces**2 / cables.stiffness
     upper = np.concatenate([actuator[:, :, None], pieces[:, :, :-1]], axis=2)
     drop = upper - pieces                       # T_{e-1} - T_e, (S, 2, n)
-    dissipated = np.sum(0.5 * (drop[1:] + drop[:-1]) * -(ell[1:] - ell[:-1]), axis=0)
-    dL = np.diff(tr.lengths, axis=0)
-    work = float(np.sum(-0.5 * (actuator[1:] + actuator[:-1]) * dL))
+    per_eyelet = 0.5 * (drop[1:] + drop[:-1]) * -(ell[1:] - ell[:-1])  # (S - 1, 2, n)
+    dissipated = np.sum(per_eyelet, axis=0)
+    dL = np.diff(lengths, axis=0)
+    step_work = np.sum(-0.5 * (actuator[1:] + actuator[:-1]) * dL, axis=1)
+    work = float(np.sum(step_work))
     dp = np.diff(tr.tips, axis=0)
-    load_work = float(np.sum(dp[:, :2] @ load[:2]) + load[2] * np.sum(dp[:, 2]))
-    de = float(tr.energy[-1] - tr.energy[0])
+    step_load = dp[:, :2] @ load[:2] + load[2] * dp[:, 2]
+    load_work = float(np.sum(step_load))
+    de = float(energy[-1] - energy[0])
+    # each step's balance; a step with a snap-through (snap.step i: from row i - 1 to i)
+    # also holds what the jump released
+    step_balance = step_work + step_load - np.diff(energy) - per_eyelet.sum(axis=(1, 2))
+    jumps = sorted({s.step for s in tr.snaps})
+    released = float(np.sum(step_balance[[i - 1 for i in jumps]])) if jumps else 0.0
     half = steps - 1
     up, down = tr.tips[:half + 1], tr.tips[half:][::-1]
     width_angle = float(np.nanmax(np.abs(up[:, 2] - down[:, 2])))
@@ -166,5 +207,5 @@ def hysteresis(stack: Stack, cables: Cables, mode: Mode = "tension", cable: str 
     return HysteresisLoop(control_mode(mode).name, cable, cmds[:, j].copy(), loading,
                           tr.tips.copy(), actuator, tr.lengths.copy(), width_angle,
                           width_position, work, load_work, de, dissipated,
-                          work + load_work - de - float(dissipated.sum()), len(tr.snaps),
-                          tr.success, tr.reason, tr)
+                          work + load_work - de - float(dissipated.sum()), released,
+                          len(tr.snaps), tr.success, tr.reason, tr)
