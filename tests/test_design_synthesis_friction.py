@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from tenstack.cli import main
-from tenstack.design.synthesis import evaluate, lumen_excess
+from tenstack.design.synthesis import evaluate, lumen_excess, stack_for, synthesise
 from tenstack.io.designfile import load_design, stack_from_table
 from tenstack.io.requirements import load_requirements
 from tenstack.model.cables import Cables
@@ -78,6 +78,30 @@ def test_friction_raises_the_tension_of_the_same_design(run):
     frictionless = evaluate(replace(req, cables=Cables()), x)
     assert with_friction.meets and frictionless.tension < with_friction.tension
     assert with_friction.tension == float(front[1].split(",")[8])
+
+
+def _from_rest_angle(req, x, tension):
+    """|theta_tip| of design x at this actuator tension, loaded from rest with friction."""
+    eq = equilibrium(stack_for(x), tensions=(tension, 0.0), tip_force=req.tip_load,
+                     cables=req.cables)
+    assert eq.success and eq.stable and eq.feasible
+    return abs(float(eq.tip[2]))
+
+
+def test_friction_pick_needs_no_more_force_than_the_frictionless_pick_under_friction(run):
+    req_path, stem = run
+    req = load_requirements(req_path)
+    front = (stem.parent / f"{stem.name}_front.csv").read_text().splitlines()
+    x = tuple(float(v) for v in front[1].split(",")[:8])
+    picked = float(front[1].split(",")[8])
+    plain = synthesise(replace(req, cables=Cables()))
+    assert plain.best is not None
+    under_friction = evaluate(req, plain.best.x)
+    assert under_friction.meets  # else the comparison would be empty
+    assert picked <= under_friction.tension
+    for design, tension in ((x, picked), (plain.best.x, under_friction.tension)):
+        # the smallest tension on the from-rest loading map that bends this far
+        assert abs(_from_rest_angle(req, design, tension) - req.tip_angle) <= 1e-9
 
 
 @pytest.mark.parametrize(("text", "message"), [

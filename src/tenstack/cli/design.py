@@ -91,6 +91,7 @@ def design_cmd(
     u = req.units
     summary: dict[str, Any] = {
         "success": syn.success, "evaluations": syn.evaluations, "front": len(syn.front),
+        "seeded": syn.seeded, "frictionless_evaluations": syn.plain_evaluations,
         "units": u.to_dict(), "best": best.to_dict() if best is not None else None,
         "nearest": syn.nearest.to_dict() if syn.nearest is not None else None,
         "cables": req.cables.to_table(), "files": written}
@@ -118,7 +119,9 @@ def design_cmd(
         lines.insert(2, (u.label("radius of curvature", "length"), d["radius_of_curvature"]))
     if req.friction is not None:  # the tension above is at the actuator, before the eyelets
         lines.insert(1, ("eyelet friction mu", str(req.cables.friction)))
-    table(f"{syn.evaluations} designs judged, {len(syn.front)} on the Pareto front",
+    seeded = (f" (from the {syn.seeded} of the frictionless front, after "
+              f"{syn.plain_evaluations} frictionless ones)" if syn.seeded else "")
+    table(f"{syn.evaluations} designs judged{seeded}, {len(syn.front)} on the Pareto front",
           ["quantity", "value"],
           [[k, f"{v:.6g}" if isinstance(v, float) else str(v)] for k, v in lines])
     if best is not None:

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -277,7 +277,10 @@ class Synthesis:
     from-rest map, :func:`evaluate`), smallest force first;
     ``best`` the first of them (None: no design met the requirements;
     ``nearest`` then is the least violating one found). ``evaluated``: every
-    design the optimizer judged (for the figure), ``evaluations`` their count.
+    design the optimizer judged (for the figure), ``evaluations`` their count;
+    ``seeded`` how many frictionless Pareto designs began the search
+    (:func:`synthesise`, with friction; their frictionless search's
+    ``plain_evaluations`` more designs were judged for it).
     """
 
     requirements: Requirements
@@ -286,6 +289,8 @@ class Synthesis:
     nearest: Candidate | None
     evaluated: tuple[Candidate, ...]
     evaluations: int
+    seeded: int = 0
+    plain_evaluations: int = 0
 
     @property
     def success(self) -> bool:
@@ -303,7 +308,44 @@ def _non_dominated(F: np.ndarray) -> np.ndarray:
 def synthesise(req: Requirements, backend: Backend | None = None,
                chunk: int = 4) -> Synthesis:
     """The Pareto set of designs for ``req`` (module doc); seeded, each generation's
-    designs evaluated in chunks of ``chunk`` on ``backend`` (None: here)."""
+    designs evaluated in chunks of ``chunk`` on ``backend`` (None: here).
+
+    With eyelet friction the frictionless problem is solved first (the same
+    optimizer settings) and its Pareto front seeds the friction run's initial
+    population (the rest drawn at random, seeded): the friction search then
+    judges every frictionless Pareto design under friction, so its pick needs
+    no more actuator force than the frictionless pick does under the same
+    friction (when that one meets the requirements there). The friction map
+    is the frictionless one made costlier, and the designs that bend with the
+    least force frictionless are where to start; a random start with the few
+    generations the budget allows found worse ones.
+    """
+    if req.friction is None:
+        return _search(req, backend, chunk, ())
+    plain = synthesise(replace(req, cables=Cables()), backend, chunk)
+    seeds = tuple(c.x for c in plain.front[:req.optimizer.population])
+    return replace(_search(req, backend, chunk, seeds), seeded=len(seeds),
+                   plain_evaluations=plain.evaluations)
+
+
+def _initial(problem: Any, req: Requirements, seeds: tuple[tuple[float, ...], ...]
+             ) -> Any:
+    """The initial population: ``seeds`` first, then seeded random designs (pymoo's
+    sampling; the segment count is rounded by the evaluation, as NSGA-II's are)."""
+    from pymoo.operators.sampling.rnd import FloatRandomSampling
+
+    opt = req.optimizer
+    if not seeds:
+        return FloatRandomSampling()
+    rest = opt.population - len(seeds)
+    rng = np.random.default_rng(opt.seed)
+    fill = FloatRandomSampling()(problem, rest, random_state=rng).get("X") if rest > 0 \
+        else np.zeros((0, len(VARIABLES)))
+    return np.vstack([np.array(seeds, dtype=float), fill])
+
+
+def _search(req: Requirements, backend: Backend | None, chunk: int,
+            seeds: tuple[tuple[float, ...], ...]) -> Synthesis:
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.core.problem import Problem
     from pymoo.optimize import minimize
@@ -328,8 +370,9 @@ def synthesise(req: Requirements, backend: Backend | None = None,
             out["G"] = np.array([c.violations(req) for c in cands])
 
     opt = req.optimizer
-    minimize(_Design(), NSGA2(pop_size=opt.population), ("n_gen", opt.generations),
-             seed=opt.seed, verbose=False)
+    problem = _Design()
+    minimize(problem, NSGA2(pop_size=opt.population, sampling=_initial(problem, req, seeds)),
+             ("n_gen", opt.generations), seed=opt.seed, verbose=False)
     meets = [c for c in seen if c.meets]
     front: list[Candidate] = []
     if meets:
