@@ -13,7 +13,8 @@ from tenstack.design.synthesis import evaluate, lumen_excess, stack_for, synthes
 from tenstack.io.designfile import load_design, stack_from_table
 from tenstack.io.requirements import load_requirements
 from tenstack.model.cables import Cables
-from tenstack.statics import compliance, equilibrium
+from tenstack.statics import equilibrium
+from tenstack.statics.friction_compliance import friction_compliance
 from test_design_synthesis import SMALL as BASE
 
 CABLES = """[cables]
@@ -65,8 +66,9 @@ def test_chosen_design_rechecked_with_friction_meets_every_claim(run, capsys):
     eq = equilibrium(stack, tensions=(summary_tension, 0.0), tip_force=req.tip_load,
                      cables=req.cables)
     np.testing.assert_allclose(eq.alphas, out["alphas"], rtol=0, atol=1e-12)
-    c = compliance(stack, eq).compliance[:2, :2]
-    assert 1.0 / np.linalg.norm(c, 2) >= req.min_stiffness
+    # the stiffness with friction: the worst direction of the stick/slip response
+    fc = friction_compliance(stack, eq, req.cables)
+    assert fc.success and 1.0 / fc.worst >= req.min_stiffness
 
 
 def test_friction_raises_the_tension_of_the_same_design(run):

@@ -24,7 +24,9 @@ is found by bracketing only (no derivative is used), and the design file gets
 the ``[cables]`` table. At that pose: the lumen
 (:func:`~tenstack.design.bending.lumen_excess`), the stability margin,
 feasibility (contacts, clearance)
-and the tip compliance (:func:`~tenstack.statics.compliance`).
+and the tip compliance (:func:`~tenstack.statics.compliance`; with friction the
+worst direction of the stick/slip response to a further tip force,
+:mod:`tenstack.statics.friction_compliance`).
 
 The search is multi-objective -- actuator force, compliance against the tip
 load, stability margin, stack length -- and uses pymoo's NSGA-II: a Pareto
@@ -52,6 +54,7 @@ from tenstack.model.segment import Segment
 from tenstack.model.springs import Springs
 from tenstack.model.stack import Stack
 from tenstack.statics import compliance, equilibrium, model, trajectory
+from tenstack.statics.friction_compliance import friction_compliance
 from tenstack.statics.results import Equilibrium
 
 #: Samples of the tension ramp that brackets tau*.
@@ -173,8 +176,7 @@ def evaluate(req: Requirements, x: Sequence[float]) -> Candidate:
         return _failed(xs, math.nan, length, eq.reason)
     angle, radius = abs(float(eq.tip[2])), radius_of(stack, eq.alphas)
     lumen = lumen_excess(stack, eq.alphas, eq.tip, req.lumen_diameter)
-    comp = compliance(stack, eq)
-    cxy = float(np.linalg.norm(comp.compliance[:2, :2], 2)) if comp.success else math.inf
+    cxy = _compliance(stack, eq, req)
     meets = bool(eq.stable and eq.feasible and bent_enough(req, angle, radius)
                  and lumen <= 0 and eq.min_eigenvalue >= req.min_margin
                  and _stiffness_short(req, cxy) <= 0)
@@ -182,6 +184,18 @@ def evaluate(req: Requirements, x: Sequence[float]) -> Candidate:
     return Candidate(xs, tau, angle, lumen, float(eq.min_eigenvalue), cxy, length,
                      bool(eq.feasible), meets, why, tuple(float(a) for a in eq.alphas),
                      radius)
+
+
+def _compliance(stack: Stack, eq: Equilibrium, req: Requirements) -> float:
+    """The largest tip deflection per unit further tip force at ``eq``: the 2-norm of the
+    force block of :func:`~tenstack.statics.compliance`'s C, or with eyelet friction
+    the worst direction of the incremental stick/slip response
+    (:func:`~tenstack.statics.friction_compliance.friction_compliance`)."""
+    if req.friction is not None:
+        fc = friction_compliance(stack, eq, req.friction)
+        return fc.worst if fc.success else math.inf
+    comp = compliance(stack, eq)
+    return float(np.linalg.norm(comp.compliance[:2, :2], 2)) if comp.success else math.inf
 
 
 def _stiffness_short(req: Requirements, compliance: float) -> float:

@@ -28,10 +28,11 @@ then the one reached by loading from rest through the eyelets
 the tension at the actuator, before the base eyelet, and the margin that
 equilibrium's (with friction: the symmetric part of its Jacobian on the
 tangent space of sticking eyelets, taut cables and contacts, Hill's
-second-order work, :mod:`tenstack.statics`). The tip stiffness stays
-:func:`~tenstack.statics.compliance`'s: the frictionless one at that pose
-with the actuator tensions held (eyelets sliding freely under the further
-force; their stick/slip response to it is not modelled);
+second-order work, :mod:`tenstack.statics`). The tip stiffness is then
+the friction model's incremental one: 1 / the largest tip displacement per
+unit further tip force over its directions, each eyelet sticking or slipping
+on as the friction rules say for that direction
+(:mod:`tenstack.statics.friction_compliance`);
 
 and what may vary (:class:`SearchSpace`): bounds of l1, h1, h2, h3, the taper
 lambda = l2 / l1 (:meth:`~tenstack.model.stack.Stack.regular`), the spring
