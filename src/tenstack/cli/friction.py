@@ -22,6 +22,7 @@ from tenstack.cli.common import (
     Segments,
     SpringFlags,
     check_count,
+    design_units,
     emit_json,
     lazy_module,
     stack_of,
@@ -30,10 +31,12 @@ from tenstack.cli.common import (
     with_springs,
 )
 from tenstack.cli.stack import _csv, stack_app
+from tenstack.cli.units_out import DIMENSIONLESS, keyed, units_json
 from tenstack.io.atomic import write_files
 from tenstack.io.designfile import Design
 from tenstack.io.jsonio import json_ready
 from tenstack.io.textfile import read_small_text
+from tenstack.io.units import Kind, Units
 
 if TYPE_CHECKING:
     from tenstack.statics import actuation as act
@@ -52,25 +55,41 @@ CableOpt = Annotated[str, typer.Option("--cable", help="the driven cable: 'left'
 JsonFlag = Annotated[bool, typer.Option("--json", help="print JSON (radians) instead of tables")]
 
 
-def _summary(title: str, d: dict[str, object], json: bool) -> None:
+def _summary(title: str, d: dict[str, object], json: bool, u: Units = DIMENSIONLESS,
+             kinds: dict[str, Kind] | None = None) -> None:
+    """The summary as JSON (with the design file's ``units``) or a table (each row's
+    unit from ``kinds``, by its top-level key, when the file has units)."""
     if json:
-        emit_json(json_ready(d))  # a failed loop or target has NaN entries: null
+        emit_json(json_ready(d | units_json(u)))  # a failed loop or target: NaN is null
         return
-    table(title, ["quantity", "value"], _rows(d))
+    table(title, ["quantity", "value"], _rows(d, u, kinds or {}))
 
 
-def _rows(d: dict[str, object], prefix: str = "") -> list[list[str]]:
+def _rows(d: dict[str, object], u: Units, kinds: dict[str, Kind],
+          prefix: str = "") -> list[list[str]]:
     """Table rows of a summary: a nested table as one row per key, a list as its
     values joined (the JSON keeps the structure)."""
     rows: list[list[str]] = []
     for k, v in d.items():
+        name = prefix + keyed(u, kinds, k)
         if isinstance(v, dict):
-            rows += _rows(v, f"{prefix}{k} ")
+            rows += _rows(v, u, {}, name + " ")
         elif isinstance(v, list | tuple):
-            rows.append([prefix + k, ", ".join(str(x) for x in v)])
+            rows.append([name, ", ".join(str(x) for x in v)])
         else:
-            rows.append([prefix + k, str(v)])
+            rows.append([name, str(v)])
     return rows
+
+
+#: The quantities of a hysteresis loop's summary with a unit (the rest: radians, counts).
+_LOOP_KINDS: dict[str, Kind] = {
+    "width_position": "length", "actuator_work": "energy", "load_work": "energy",
+    "energy_change": "energy", "dissipated": "energy", "dissipated_per_eyelet": "energy",
+    "balance": "energy"}
+#: The loop's CSV columns with a unit.
+_LOOP_COLUMNS: dict[str, Kind] = {
+    "x": "length", "y": "length", "actuator_left": "force", "actuator_right": "force",
+    "length_left": "length", "length_right": "length"}
 
 
 @stack_app.command("hysteresis")
@@ -101,12 +120,16 @@ def hysteresis_cmd(
                          "tension" if mode == "tension" else "length", cable, amplitude, steps)
     from tenstack.plotting import mpl
 
+    u = design_units(design_)
     header, rows = loop.csv_rows()
+    command: Kind = "force" if loop.mode == "tension" else "length"
+    header = [u.label(h, command) if h == "command" else keyed(u, _LOOP_COLUMNS, h)
+              for h in header]
     files: dict[str, str | bytes] = {f"{out}.csv": _csv(header, rows)}
     files.update({f"{out}.{fmt}": data
-                  for fmt, data in mpl.render(mpl.hysteresis_figure(loop)).items()})
+                  for fmt, data in mpl.render(mpl.hysteresis_figure(loop, u)).items()})
     written = [str(p) for p in write_files(files)]
-    _summary("Hysteresis loop", {**loop.to_dict(), "files": written}, json)
+    _summary("Hysteresis loop", {**loop.to_dict(), "files": written}, json, u, _LOOP_KINDS)
 
 
 @stack_app.command("actuation")
@@ -133,7 +156,13 @@ def actuation_cmd(
     cables = cables_of(design_, friction, entry)
     res = (act.actuation(stack, cables, tip_angle, cable, overshoot) if tip_angle is not None
            else act.actuation(stack, cables, float(radius or 0.0), cable, overshoot, "radius"))
-    _summary("Actuator tension", res.to_dict(), json)
+    u = design_units(design_)
+    kinds: dict[str, Kind] = {k: "force" for k in (
+        "frictionless", "loading", "unloading", "frictionless_tensions", "loading_tensions",
+        "unloading_tensions")}
+    if radius is not None:
+        kinds["target"] = "length"
+    _summary("Actuator tension", res.to_dict(), json, u, kinds)
 
 
 @fit_app.command("friction")
@@ -159,7 +188,9 @@ def fit_friction_cmd(
         from tenstack.plotting import mpl
 
         fig = mpl.friction_fit_figure(measured.tensions, measured.columns, measured.bend,
-                                      fit.predicted, fit.mu)
+                                      fit.predicted, fit.mu, design_units(design_))
         summary["files"] = [str(p) for p in write_files(
             {f"{out}.{fmt}": b for fmt, b in mpl.render(fig).items()})]
-    _summary("Friction fit", summary, json)
+    # mu, the stiffness factor and the bends' rms (rad) have no unit; the data's tensions
+    # are in the file's force unit (the figure's axis says so)
+    _summary("Friction fit", summary, json, design_units(design_))

@@ -29,13 +29,16 @@ from tenstack.cli import app
 from tenstack.cli.common import (
     SpringFlags,
     angle_cells,
+    design_units,
     emit_json,
     springs_for,
     table,
     with_design,
     with_springs,
 )
+from tenstack.cli.units_out import DIMENSIONLESS, keyed, units_json
 from tenstack.io.designfile import Design
+from tenstack.io.units import Kind, Units
 from tenstack.model.segment import POINTS
 
 JsonFlag = Annotated[bool, typer.Option("--json", help="print JSON (radians) instead of tables")]
@@ -53,16 +56,19 @@ def _contact_fields(design: Design, alpha_sing: float) -> tuple[ContactAngle, di
                 "usable_range": min(alpha_sing, ca.alpha)}
 
 
-def _contact_lines(f: dict[str, Any]) -> list[str]:
-    """alpha_contact and the usable range for people (radians and degrees)."""
+def _contact_lines(f: dict[str, Any], u: Units = DIMENSIONLESS) -> list[str]:
+    """alpha_contact and the usable range for people (radians and degrees; lengths in
+    the design file's unit when it has one)."""
     rad, degree = angle_cells(f["alpha_contact"])
+    unit = "" if u.dimensionless else " " + u.symbol("length")
     if f["contact_bodies"]:
         (x, y), (b1, b2) = f["contact_point"], f["contact_bodies"]
-        where = f"{b1} and {b2} touch: {f['contact_feature']}, at ({x:.6g}, {y:.6g})"
+        where = f"{b1} and {b2} touch: {f['contact_feature']}, at ({x:.6g}, {y:.6g}){unit}"
     else:
         where = "no contact for |alpha| < pi"
     urad, udeg = angle_cells(f["usable_range"])
-    return [f"alpha_contact = {rad} rad = {degree} deg ({where}; clearance {f['clearance']:g})",
+    return [f"alpha_contact = {rad} rad = {degree} deg ({where}; clearance "
+            f"{f['clearance']:g}{unit})",
             f"usable range = min(alpha_sing, alpha_contact) = {urad} rad = {udeg} deg"]
 
 
@@ -91,8 +97,9 @@ def singularities_cmd(
               for loop in (1, 2)} if exact else None
     if closed is not None:
         out["loop1_exact"], out["loop2_exact"] = closed[1], closed[2]
+    u = design_units(design_)
     if json:
-        emit_json(out)
+        emit_json(out | units_json(u))
         return
     cols = ["loop", "alpha [deg]" if deg else "alpha [rad]", "alpha [rad]" if deg else
             "alpha [deg]", "multiplicity"]
@@ -114,8 +121,15 @@ def singularities_cmd(
     table("Singular angles (eq. 9; loop 2 = -loop 1)", cols, rows)
     rad, degree = angle_cells(s.alpha_sing)
     typer.echo(f"alpha_sing = {rad} rad = {degree} deg")
-    for line in _contact_lines(fields):
+    for line in _contact_lines(fields, u):
         typer.echo(line)
+
+
+#: The energy report's quantities with a unit (total_energy: an energy x rad).
+_ENERGY_KINDS: dict[str, Kind] = {
+    "E_home": "energy", "E_sing": "energy", "E_sing_minus": "energy",
+    "E_second_derivative_home": "energy", "free_length": "length", "clearance": "length",
+    "contact_point": "length"}
 
 
 @app.command("energy")
@@ -131,8 +145,9 @@ def energy_cmd(json: JsonFlag = False, deg: DegFlag = False, *, design_: Design,
     out = {**report.to_dict(), **fields, "spring_law": springs.law,
            "slack_spring1": [list(i) for i in where.spring1],
            "slack_spring2": [list(i) for i in where.spring2]}
+    u = design_units(design_)
     if json:
-        emit_json(out)
+        emit_json(out | units_json(u))
         return
     angles = {"alpha_sing", "alpha_contact", "usable_range"}
 
@@ -149,11 +164,17 @@ def energy_cmd(json: JsonFlag = False, deg: DegFlag = False, *, design_: Design,
             return " and ".join(v) or "none"  # type: ignore[arg-type]
         return f"{v:.15g}" if isinstance(v, float) else str(v)
 
-    rows = [[k, cell(k, v)] for k, v in out.items()]
+    rows = [[f"{k} [{u.symbol('energy')}*rad]" if k == "total_energy" and not u.dimensionless
+             else keyed(u, _ENERGY_KINDS, k), cell(k, v)] for k, v in out.items()]
     table("Energy and stability (eq. 11)", ["quantity", "value"], rows)
-    typer.echo("units: E_* in k l^2 (k the spring stiffness, l the design's length unit), "
-               "total_energy = integral of E d alpha in k l^2 rad, free_length in l, "
-               f"angles in {'deg' if deg else 'rad'}")
+    if u.dimensionless:
+        typer.echo("units: E_* in k l^2 (k the spring stiffness, l the design's length unit), "
+                   "total_energy = integral of E d alpha in k l^2 rad, free_length in l, "
+                   f"angles in {'deg' if deg else 'rad'}")
+    else:
+        typer.echo(f"units: E_* in {u.symbol('energy')}, total_energy = integral of E d alpha "
+                   f"in {u.symbol('energy')}*rad, lengths in {u.symbol('length')}, "
+                   f"angles in {'deg' if deg else 'rad'}")
 
 
 @app.command("kinematics")
@@ -188,20 +209,24 @@ def kinematics_cmd(
             "feasible": abs(a) <= contact.alpha, "gap": gap.gap,
             "gap_bodies": [b for b in gap.bodies if b], "gap_feature": gap.feature,
         }
+        u = design_units(design_)
         if json:
-            emit_json(out)
+            emit_json(out | units_json(u))
             return
         table(f"Points at alpha = {a!r} rad ({math.degrees(a):.10g} deg), eqs. 2-5",
-              ["point", "x", "y"], [[k, f"{v[0]:.15g}", f"{v[1]:.15g}"]
-                                    for k, v in out["points"].items()])
-        for k in ("rho1", "rho2", "drho1", "drho2"):
-            typer.echo(f"{k} = {out[k]:.15g}")
+              ["point", u.label("x", "length"), u.label("y", "length")],
+              [[k, f"{v[0]:.15g}", f"{v[1]:.15g}"] for k, v in out["points"].items()])
+        for k in ("rho1", "rho2", "drho1", "drho2"):  # d rho / d alpha: a length per rad
+            typer.echo(f"{k} = {out[k]:.15g}" if u.dimensionless else
+                       f"{k} = {out[k]:.15g} {u.symbol('length')}" + ("/rad" if k[0] == "d"
+                                                                     else ""))
         rad, degree = angle_cells(contact.alpha)
         verdict = "feasible" if out["feasible"] else "not feasible (the bodies pass through " \
             "each other)"
+        unit = "" if u.dimensionless else " " + u.symbol("length")
         typer.echo(f"{verdict}: |alpha| {'<=' if out['feasible'] else '>'} alpha_contact = "
-                   f"{rad} rad = {degree} deg (clearance {design_.clearance:g})")
-        typer.echo(f"gap = {gap.gap:.15g} ({' and '.join(out['gap_bodies'])}: "
+                   f"{rad} rad = {degree} deg (clearance {design_.clearance:g}{unit})")
+        typer.echo(f"gap = {gap.gap:.15g}{unit} ({' and '.join(out['gap_bodies'])}: "
                    f"{gap.feature})")
         return
     loop, length = (1, rho1) if rho1 is not None else (2, rho2)
@@ -212,17 +237,20 @@ def kinematics_cmd(
            "singular": [s.singular for s in sols],
            "multiplicity": [s.multiplicity for s in sols],
            "intervals": [list(s.interval) for s in sols]}
+    u = design_units(design_)
     if json:
-        emit_json(out)
+        emit_json(out | units_json(u))
         return
     if not sols:
-        typer.echo(f"rho{loop} = {length!r} cannot be reached: no pose gives it")
+        unit = "" if u.dimensionless else " " + u.symbol("length")
+        typer.echo(f"rho{loop} = {length!r}{unit} cannot be reached: no pose gives it")
         return
     rows = []
     for s in sols:
         rad, degree = angle_cells(s.alpha)
         rows.append([degree if deg else rad, rad if deg else degree,
                      "yes" if s.singular else "no"])
-    table(f"Poses with rho{loop} = {length!r} (direct kinematics)",
+    table(f"Poses with rho{loop} = {length!r}{'' if u.dimensionless else ' ' + u.symbol('length')}"
+          " (direct kinematics)",
           ["alpha [deg]" if deg else "alpha [rad]", "alpha [rad]" if deg else "alpha [deg]",
            "singular (double)"], rows)

@@ -32,6 +32,7 @@ from tenstack.cli.common import (
     check_count,
     check_direction,
     check_numbers,
+    design_units,
     emit_json,
     lazy_module,
     stack_of,
@@ -39,10 +40,12 @@ from tenstack.cli.common import (
     with_design,
     with_springs,
 )
+from tenstack.cli.units_out import DIMENSIONLESS, keyed, units_json
 from tenstack.io import paths
 from tenstack.io.atomic import write_files
 from tenstack.io.designfile import Design
 from tenstack.io.jsonio import json_ready
+from tenstack.io.units import Kind, Units
 from tenstack.model.stack import Stack, segment_names
 
 if TYPE_CHECKING:
@@ -97,20 +100,29 @@ def _one_command(tensions: Pair | None, lengths: Pair | None) -> None:
         raise typer.BadParameter("give exactly one of --tensions T1 T2 or --lengths L1 L2")
 
 
-def _eq_dict(stack: Stack, eq: statics.Equilibrium) -> dict[str, Any]:
+def _eq_dict(stack: Stack, eq: statics.Equilibrium, units: Units = DIMENSIONLESS
+             ) -> dict[str, Any]:
     out = eq.to_dict()
     if eq.success:
         c = statics.curvature(stack, eq.alphas)
         out["radius"] = json_ready(float(c.radius))
         out["curvature"] = float(c.curvature)
-    return out
+    return out | units_json(units)
+
+
+def _tip_label(u: Units, sep: str = " [length]") -> str:
+    """The tip's columns: x, y in the file's length unit, theta in radians."""
+    if u.dimensionless:
+        return f"tip x, y{sep}, theta" + (" [rad]" if sep else "")
+    return f"tip x, y [{u.symbol('length')}], theta [rad]"
 
 
 def _fmt(v: float) -> str:
     return f"{v:.10g}" if math.isfinite(v) else str(v)
 
 
-def _print_equilibrium(stack: Stack, eq: statics.Equilibrium, title: str) -> None:
+def _print_equilibrium(stack: Stack, eq: statics.Equilibrium, title: str,
+                       u: Units = DIMENSIONLESS) -> None:
     m = statics.model(stack)
     rows = []
     for i, name in enumerate(segment_names(stack.n)):
@@ -122,19 +134,23 @@ def _print_equilibrium(stack: Stack, eq: statics.Equilibrium, title: str) -> Non
     d = _eq_dict(stack, eq)
     lines = [
         ("stable", str(eq.stable)), ("reason", eq.reason),
-        ("tensions (left, right)", ", ".join(_fmt(float(v)) for v in eq.tensions)),
-        ("cable lengths (left, right)", ", ".join(_fmt(float(v)) for v in eq.lengths)),
-        ("tip x, y [length], theta [rad]", ", ".join(_fmt(float(v)) for v in eq.tip)),
-        ("spring energy E", _fmt(eq.energy)), ("potential Pi", _fmt(eq.potential)),
-        ("radius of curvature", "inf (straight)" if d.get("radius") is None
+        (u.label("tensions (left, right)", "force"),
+         ", ".join(_fmt(float(v)) for v in eq.tensions)),
+        (u.label("cable lengths (left, right)", "length"),
+         ", ".join(_fmt(float(v)) for v in eq.lengths)),
+        (_tip_label(u), ", ".join(_fmt(float(v)) for v in eq.tip)),
+        (u.label("spring energy E", "energy"), _fmt(eq.energy)),
+        (u.label("potential Pi", "energy"), _fmt(eq.potential)),
+        (u.label("radius of curvature", "length"), "inf (straight)" if d.get("radius") is None
          else _fmt(d["radius"])),
-        ("smallest Hessian eigenvalue", _fmt(eq.min_eigenvalue)),
-        ("residual |grad|", _fmt(eq.residual)),
+        (u.label("smallest Hessian eigenvalue", "energy"), _fmt(eq.min_eigenvalue)),
+        (u.label("residual |grad|", "energy"), _fmt(eq.residual)),
         ("feasible", str(eq.feasible)),
-        ("min clearance", _fmt(eq.min_clearance)),
+        (u.label("min clearance", "length"), _fmt(eq.min_clearance)),
     ]
     if eq.commanded is not None:
-        lines.insert(4, ("commanded lengths", ", ".join(_fmt(float(v)) for v in eq.commanded)))
+        lines.insert(4, (u.label("commanded lengths", "length"),
+                         ", ".join(_fmt(float(v)) for v in eq.commanded)))
     for snap in eq.snaps:
         lines.append((f"{snap.kind} on the way", f"at command {_fmt(snap.command[0])}, "
                       f"{_fmt(snap.command[1])}"))
@@ -148,7 +164,8 @@ def _print_equilibrium(stack: Stack, eq: statics.Equilibrium, title: str) -> Non
     table("", ["quantity", "value"], [[k, v] for k, v in lines])
     if eq.friction is not None:
         table("Eyelets (base first)", ["cable", "eyelet", "state", "wrap angle [rad]",
-                                       "piece tension"], eyelet_rows(stack, eq.friction))
+                                       u.label("piece tension", "force")],
+              eyelet_rows(stack, eq.friction))
 
 
 def _contact_text(c: statics.Contact) -> str:
@@ -186,6 +203,7 @@ def equilibrium_cmd(
     _check_command(tensions, lengths, tip_force, tip_moment)
     stack = stack_of(design_, springs_, segments)
     cables = cables_of(design_, friction, entry)
+    u = design_units(design_)
     if all_:
         if not cables.frictionless:
             raise typer.BadParameter("--all lists the equilibria of frictionless eyelets; with "
@@ -197,7 +215,7 @@ def equilibrium_cmd(
         if json:
             if eqs.budget_reached:
                 typer.echo(f"tenstack: note: {eqs.reason}", err=True)
-            emit_json([_eq_dict(stack, e) for e in eqs])
+            emit_json([_eq_dict(stack, e, u) for e in eqs])
             return
         rows = [[str(k), ", ".join(f"{v:.6g}" for v in e.alphas),
                  ", ".join(f"{v:.6g}" for v in e.tensions),
@@ -205,17 +223,17 @@ def equilibrium_cmd(
                  str(e.feasible), "; ".join(f"{c.bodies[0]}/{c.bodies[1]}" for c in e.contacts)
                  or "-"]
                 for k, e in enumerate(eqs)]
-        table(f"Every equilibrium found ({len(eqs)})", ["#", "alphas [rad]", "tensions",
-                                                       "tip x, y, theta", "E", "stable",
-                                                       "feasible", "contacts"], rows)
+        table(f"Every equilibrium found ({len(eqs)})",
+              ["#", "alphas [rad]", u.label("tensions", "force"), _tip_label(u, ""),
+               u.label("E", "energy"), "stable", "feasible", "contacts"], rows)
         typer.echo(eqs.reason)
         return
     eq = statics.equilibrium(stack, tensions, lengths, tip_force, tip_moment, cables=cables)
     if json:
-        emit_json(_eq_dict(stack, eq))
+        emit_json(_eq_dict(stack, eq, u))
         return
     _print_equilibrium(stack, eq, "Equilibrium (" + ("tension" if tensions is not None
-                                                     else "length") + " control)")
+                                                     else "length") + " control)", u)
 
 
 def _commands(frm: Pair | None, to: Pair | None, steps: int, back: bool,
@@ -242,10 +260,14 @@ def _csv(header: list[str], rows: list[list[Any]]) -> str:
     return buf.getvalue()
 
 
-def _state_header(stack: Stack) -> list[str]:
-    """CSV columns of an equilibrium state, shared by trajectory and workspace files."""
-    return [*[f"alpha_{n}" for n in segment_names(stack.n)], "x", "y", "theta",
-            "tension_left", "tension_right", "length_left", "length_right", "energy", "radius"]
+def _state_header(stack: Stack, u: Units) -> list[str]:
+    """CSV columns of an equilibrium state, shared by trajectory and workspace files
+    (angles in radians; the others in the design file's units when it has them)."""
+    return [*[f"alpha_{n}" for n in segment_names(stack.n)], u.label("x", "length"),
+            u.label("y", "length"), "theta", u.label("tension_left", "force"),
+            u.label("tension_right", "force"), u.label("length_left", "length"),
+            u.label("length_right", "length"), u.label("energy", "energy"),
+            u.label("radius", "length")]
 
 
 def _state_cells(result: statics.Trajectory | statics.Workspace, at: Any) -> list[Any]:
@@ -255,9 +277,16 @@ def _state_cells(result: statics.Trajectory | statics.Workspace, at: Any) -> lis
             float(result.energy[at]), float(result.radius[at])]
 
 
-def _command_header(mode: str) -> list[str]:
+def _command_header(mode: str, u: Units) -> list[str]:
     c = "cmd_tension" if mode == "tension" else "cmd_length"
-    return [f"{c}_left", f"{c}_right"]
+    kind: Kind = "force" if mode == "tension" else "length"
+    return [u.label(f"{c}_left", kind), u.label(f"{c}_right", kind)]
+
+
+def _eyelet_header(stack: Stack, u: Units) -> list[str]:
+    """The eyelet columns, the piece tensions in the file's force unit."""
+    return [u.label(h, "force") if h.startswith("piece_tension") else h
+            for h in eyelet_header(stack)]
 
 
 def _contacts_cell(contacts: tuple[statics.Contact, ...]) -> str:
@@ -266,15 +295,15 @@ def _contacts_cell(contacts: tuple[statics.Contact, ...]) -> str:
                     f"{c.force:.9g}" for c in contacts)
 
 
-def _trajectory_csv(stack: Stack, tr: statics.Trajectory) -> str:
-    header = ["step", *_command_header(tr.mode), *_state_header(stack), "stable", "ok",
-              "feasible", "in_contact", "min_clearance", "contacts"]
+def _trajectory_csv(stack: Stack, tr: statics.Trajectory, u: Units) -> str:
+    header = ["step", *_command_header(tr.mode, u), *_state_header(stack, u), "stable", "ok",
+              "feasible", "in_contact", u.label("min_clearance", "length"), "contacts"]
     rows = [[i, *map(float, tr.commands[i]), *_state_cells(tr, i), int(tr.stable[i]),
              int(tr.ok[i]), int(tr.feasible[i]), int(tr.in_contact[i]),
              float(tr.min_clearance[i]), _contacts_cell(tr.contacts[i])]
             for i in range(len(tr.commands))]
     if tr.friction:  # eyelet friction: the state of every eyelet and every piece's tension
-        header += eyelet_header(stack)
+        header += _eyelet_header(stack, u)
         rows = [r + eyelet_cells(stack, tr.friction[i]) for i, r in enumerate(rows)]
     return _csv(header, rows)
 
@@ -313,14 +342,15 @@ def trajectory_cmd(
     check_count("--steps", steps, 2, MAX_STEPS)
     _check_command(None, None, tip_force, tip_moment)
     stack = stack_of(design_, springs_, segments)
+    u = design_units(design_)
     cmds = _commands(frm, to, steps, back, path)
     tr = statics.trajectory(stack, cmds, md, tip_force, tip_moment,
                             cables=cables_of(design_, friction, entry))
-    files: dict[str, str | bytes] = {f"{out}.csv": _trajectory_csv(stack, tr)}
+    files: dict[str, str | bytes] = {f"{out}.csv": _trajectory_csv(stack, tr, u)}
     if figure:
         from tenstack.plotting import mpl
 
-        fig = mpl.trajectory_figure(stack, tr)
+        fig = mpl.trajectory_figure(stack, tr, units=u)
         files.update({f"{out}.{fmt}": data for fmt, data in mpl.render(fig).items()})
     written = [str(p) for p in write_files(files)]
     report = {
@@ -331,7 +361,7 @@ def trajectory_cmd(
         "feasible_steps": int(tr.feasible.sum()),
         "contact_steps": int(tr.in_contact.sum()),
         "contact_events": [e.to_dict() for e in tr.events],
-        "files": written,
+        "files": written, **units_json(u),
     }
     if tr.friction and tr.friction[-1] is not None:
         report["eyelet_events"] = [e.to_dict() for e in tr.friction[-1].events]
@@ -342,9 +372,9 @@ def trajectory_cmd(
              ", ".join(f"{v:.4g}" for v in s.alphas_before),
              ", ".join(f"{v:.4g}" for v in s.alphas_after),
              f"{math.dist(s.tip_before[:2], s.tip_after[:2]):.4g}"] for s in tr.snaps]
-    table(f"Snap-throughs ({len(tr.snaps)})", ["step", "s", "command", "kind",
-                                                "alphas before", "alphas after", "tip jump"],
-          rows)
+    table(f"Snap-throughs ({len(tr.snaps)})",
+          ["step", "s", u.label("command", "force" if md == "tension" else "length"), "kind",
+           "alphas before", "alphas after", u.label("tip jump", "length")], rows)
     rows = [[str(c.step), f"{c.s:.6f}", c.name, f"{c.alpha_sing:.6g}", c.direction]
             for c in tr.crossings]
     table(f"Singular-angle crossings ({len(tr.crossings)})",
@@ -352,16 +382,16 @@ def trajectory_cmd(
     rows = [[str(e.step), f"{e.s:.6f}", e.kind, f"{e.bodies[0]} / {e.bodies[1]}", e.feature,
              f"{e.point[0]:.4g}, {e.point[1]:.4g}"] for e in tr.events]
     table(f"Contact events ({len(tr.events)})",
-          ["step", "s", "event", "bodies", "feature", "point"], rows)
+          ["step", "s", "event", "bodies", "feature", u.label("point", "length")], rows)
     typer.echo(f"{len(cmds)} commands, {int(tr.stable.sum())} stable, "
                f"{int((~tr.ok).sum())} without equilibrium; {tr.reason}")
     typer.echo("wrote " + ", ".join(written))
 
 
-def _workspace_csv(stack: Stack, ws: statics.Workspace) -> str:
+def _workspace_csv(stack: Stack, ws: statics.Workspace, u: Units) -> str:
     """Every command of the grid, with ``ok``, ``feasible`` and ``in_contact`` columns."""
-    header = [*_command_header(ws.mode), *_state_header(stack), "stable", "ok", "feasible",
-              "in_contact", "min_clearance"]
+    header = [*_command_header(ws.mode, u), *_state_header(stack, u), "stable", "ok",
+              "feasible", "in_contact", u.label("min_clearance", "length")]
     g1, g2 = ws.grid
     rows = [[float(g1[i]), float(g2[j]), *_state_cells(ws, (i, j)), int(ws.stable[i, j]),
              int(ws.ok[i, j]), int(ws.feasible[i, j]), int(ws.in_contact[i, j]),
@@ -411,8 +441,9 @@ def workspace_cmd(
                            cables=cables_of(design_, friction, entry))
     from tenstack.plotting import mpl
 
-    fig = mpl.workspace_figure(stack, ws)
-    files: dict[str, str | bytes] = {f"{out}.csv": _workspace_csv(stack, ws)}
+    u = design_units(design_)
+    fig = mpl.workspace_figure(stack, ws, units=u)
+    files: dict[str, str | bytes] = {f"{out}.csv": _workspace_csv(stack, ws, u)}
     files.update({f"{out}.{fmt}": data for fmt, data in mpl.render(fig).items()})
     written = [str(p) for p in write_files(files)]
     tips = ws.tips[ws.stable]
@@ -432,10 +463,15 @@ def workspace_cmd(
         finite = radii[np.isfinite(radii)]
         if len(finite):
             summary["min_radius"] = float(finite.min())
+    summary |= units_json(u)
     if json:
         emit_json(summary)
         return
-    rows = [[k, str(v)] for k, v in summary.items() if k != "files"]
+    command: Kind = "force" if md == "tension" else "length"
+    kinds: dict[str, Kind] = {"first": command, "second": command, "x_range": "length",
+                              "y_range": "length", "min_radius": "length"}
+    rows = [[keyed(u, kinds, k), str(v)] for k, v in summary.items()
+            if k not in ("files", "units")]
     table("Workspace", ["quantity", "value"], rows)
     typer.echo("wrote " + ", ".join(written))
 
@@ -466,6 +502,7 @@ def load_cmd(
     comp = statics.compliance(stack, eq)
     crit = statics.critical_load(stack, tensions, lengths, direction, max_load)
 
+    u = design_units(design_)
     out: dict[str, Any] = {
         "equilibrium": _eq_dict(stack, eq),
         "compliance": json_ready(comp.compliance), "stiffness": json_ready(comp.stiffness),
@@ -477,20 +514,29 @@ def load_cmd(
         "critical_alphas": [float(v) for v in crit.equilibrium.alphas],
         "critical_min_eigenvalue": json_ready(crit.equilibrium.min_eigenvalue),
         "after": _eq_dict(stack, crit.after) if crit.after is not None else None,
+        **units_json(u),
     }
     if json:
         emit_json(out)
         return
-    _print_equilibrium(stack, eq, "Equilibrium")
-    names = ["x", "y", "theta"]
-    table("Tip compliance C: d(x, y, theta) = C d(Fx, Fy, M)", ["", "Fx", "Fy", "M"],
+    _print_equilibrium(stack, eq, "Equilibrium", u)
+    # an entry of C has the unit of its row over its column's (K: column over row)
+    motion = [u.label("x", "length"), u.label("y", "length"), "theta" if u.dimensionless
+              else "theta [rad]"]
+    load = [u.label("Fx", "force"), u.label("Fy", "force"), u.label("M", "energy")]
+    names = ["x", "y", "theta"] if u.dimensionless else motion
+    table("Tip compliance C: d(x, y, theta) = C d(Fx, Fy, M)", ["", *load],
           [[names[i], *(f"{v:.6g}" for v in comp.compliance[i])] for i in range(3)])
     table("Tip stiffness K = C^-1" + ("" if comp.rank == 3 else " (pseudo-inverse)"),
-          ["", "x", "y", "theta"],
-          [[names[i], *(f"{v:.6g}" for v in comp.stiffness[i])] for i in range(3)])
+          ["", *(["x", "y", "theta"] if u.dimensionless else motion)],
+          [[(names if u.dimensionless else load)[i], *(f"{v:.6g}" for v in comp.stiffness[i])]
+           for i in range(3)])
     if crit.success:
+        wrench = "Fx, Fy, M" if u.dimensionless else \
+            f"Fx, Fy [{u.symbol('force')}], M [{u.symbol('energy')}]"
         typer.echo(f"critical load along ({', '.join(f'{v:.4g}' for v in crit.direction)}): "
-                   f"{crit.load:.10g}  (wrench Fx, Fy, M = "
+                   f"{crit.load:.10g}{'' if u.dimensionless else ' ' + u.symbol('force')}"
+                   f"  (wrench {wrench} = "
                    f"{', '.join(f'{v:.6g}' for v in crit.wrench)})")
         typer.echo("  at alphas " + ", ".join(f"{v:.6g}" for v in crit.equilibrium.alphas)
                    + "; then " + (", ".join(f"{v:.6g}" for v in crit.after.alphas)

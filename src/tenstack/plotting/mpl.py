@@ -27,6 +27,7 @@ from numpy.typing import NDArray
 from tenstack.analysis.energy import energy
 from tenstack.analysis.singularity import singularities
 from tenstack.io.atomic import atomic_write
+from tenstack.io.units import Kind, Units
 from tenstack.kinematics.chain import world_points
 from tenstack.model.segment import Segment
 from tenstack.model.springs import Springs
@@ -315,13 +316,16 @@ def _stack_poses(ax: Axes, stack: Stack, alphas: FloatArray, count: int) -> list
     return xy
 
 
-def trajectory_figure(stack: Stack, traj: Trajectory, poses: int = 6) -> Figure:
+def trajectory_figure(stack: Stack, traj: Trajectory, poses: int = 6,
+                      units: Units | None = None) -> Figure:
     """A trajectory of equilibria (:func:`tenstack.statics.trajectory`).
 
     Left: the stack at evenly spaced steps and the tip path, snap-throughs as
     arrows. Middle: joint angles per step with each segment's +-alpha_sing
     dashed. Right: cable tensions (and cable lengths for length control).
+    ``units``: a design file's, stated on the axes (None: dimensionless).
     """
+    u = units or Units()
     fig, axes = new_figure(style.PAGE_WIDTH, style.PAGE_WIDTH * 0.36, ncols=3,
                            gridspec_kw={"width_ratios": [1.1, 1, 1]})
     with style.use():
@@ -336,8 +340,8 @@ def trajectory_figure(stack: Stack, traj: Trajectory, poses: int = 6) -> Figure:
         if xy:
             fit_limits(ax, [*xy, tips[np.all(np.isfinite(tips), axis=1)]])
         ax.set_title("poses and tip path")
-        ax.set_xlabel("x")
-        ax.set_ylabel("y")
+        ax.set_xlabel(u.label("x", "length"))
+        ax.set_ylabel(u.label("y", "length"))
         steps = np.arange(len(traj.commands))
         ax = axes[1]
         alpha_sing = [singularities(seg).alpha_sing for seg in stack.segments]
@@ -368,6 +372,9 @@ def trajectory_figure(stack: Stack, traj: Trajectory, poses: int = 6) -> Figure:
         for s in traj.snaps:
             ax.axvline(s.step - 1 + s.s, color=style.UNSTABLE_COLOR, lw=style.THIN, ls=":")
         ax.set_xlabel("step")
+        if not u.dimensionless:
+            ax.set_ylabel(u.label("tension", "force") + ("" if traj.mode == "tension" else
+                                                         ", " + u.label("length", "length")))
         ax.set_title("cables" + (" (tension control)" if traj.mode == "tension"
                                  else " (length control)"))
         ax.legend(frameon=False, loc="best")
@@ -375,13 +382,14 @@ def trajectory_figure(stack: Stack, traj: Trajectory, poses: int = 6) -> Figure:
     return fig
 
 
-def workspace_figure(stack: Stack, ws: Workspace) -> Figure:
+def workspace_figure(stack: Stack, ws: Workspace, units: Units | None = None) -> Figure:
     """A workspace (:func:`tenstack.statics.workspace`).
 
     Left: tip positions at stable equilibria coloured by the tip orientation
     theta, the stack at home and at the grid corners. Right: theta over the
-    command grid (white: no stable equilibrium).
+    command grid (white: no stable equilibrium). ``units`` as trajectory_figure.
     """
+    u = units or Units()
     fig, axes = new_figure(style.PAGE_WIDTH, style.PAGE_WIDTH * 0.42, ncols=2)
     with style.use():
         ax = axes[0]
@@ -404,47 +412,55 @@ def workspace_figure(stack: Stack, ws: Workspace) -> Figure:
             xy.append(tips[:, :2])
         fit_limits(ax, xy)
         ax.set_title(f"tip workspace ({int(ok.sum())} stable of {ok.size})")
-        ax.set_xlabel("x")
-        ax.set_ylabel("y")
+        ax.set_xlabel(u.label("x", "length"))
+        ax.set_ylabel(u.label("y", "length"))
         ax = axes[1]
         g1, g2 = ws.grid
         theta = np.where(ok, ws.tips[..., 2], np.nan)
         im = ax.pcolormesh(g2, g1, theta, cmap=style.COLORMAP, shading="nearest")
         fig.colorbar(im, ax=ax, label=r"$\theta$ [rad]", shrink=0.8)
         what = "tension" if ws.mode == "tension" else "commanded length"
-        ax.set_xlabel(f"right {what}")
-        ax.set_ylabel(f"left {what}")
+        kind: Kind = "force" if ws.mode == "tension" else "length"
+        ax.set_xlabel(u.label(f"right {what}", kind))
+        ax.set_ylabel(u.label(f"left {what}", kind))
         ax.set_title("tip orientation over the commands")
         ax.grid(False)
         fig.tight_layout()
     return fig
 
 
-def hysteresis_figure(loop: HysteresisLoop) -> Figure:
+def hysteresis_figure(loop: HysteresisLoop, units: Units | None = None) -> Figure:
     """The hysteresis loop of a command cycle (:func:`tenstack.statics.hysteresis.hysteresis`):
-    tip angle and tip position against the command, loading solid, unloading dashed."""
+    tip angle and tip position against the command, loading solid, unloading dashed
+    (``units`` as trajectory_figure)."""
+    u = units or Units()
     fig, axes = new_figure(style.PAGE_WIDTH, style.PAGE_WIDTH * 0.36, ncols=2)
     label = "tension" if loop.mode == "tension" else "commanded length"
+    kind: Kind = "force" if loop.mode == "tension" else "length"
     turn = np.arange(len(loop.loading)) == int(loop.loading.sum()) - 1
     up, down = loop.loading, ~loop.loading | turn  # the turning point on both branches
     with style.use():
         for ax, y, name in ((axes[0], loop.tip[:, 2], r"tip angle $\theta$ [rad]"),
-                            (axes[1], loop.tip[:, 0], "tip x")):
+                            (axes[1], loop.tip[:, 0], u.label("tip x", "length"))):
             ax.plot(loop.commands[up], y[up], color=style.CABLE_COLORS[0], label="loading")
             ax.plot(loop.commands[down], y[down], color=style.CABLE_COLORS[1], ls="--",
                     label="unloading")
-            ax.set_xlabel(f"{loop.cable} cable {label}")
+            ax.set_xlabel(u.label(f"{loop.cable} cable {label}", kind))
             ax.set_ylabel(name)
+        energy = "" if u.dimensionless else " " + u.symbol("energy")
+        length = "" if u.dimensionless else " " + u.symbol("length")
         axes[0].set_title(f"width {loop.width_angle:.4g} rad, dissipated "
-                          f"{loop.total_dissipated:.4g}")
-        axes[1].set_title(f"tip position (width {loop.width_position:.4g})")
+                          f"{loop.total_dissipated:.4g}{energy}")
+        axes[1].set_title(f"tip position (width {loop.width_position:.4g}{length})")
         axes[0].legend(frameon=False, loc="best")
     return fig
 
 
 def friction_fit_figure(tensions: FloatArray, columns: Sequence[str], measured: FloatArray,
-                        predicted: FloatArray, mu: float) -> Figure:
-    """Measured bends (points) and the fitted model (lines) against the larger tension."""
+                        predicted: FloatArray, mu: float, units: Units | None = None) -> Figure:
+    """Measured bends (points) and the fitted model (lines) against the larger tension
+    (``units`` as trajectory_figure)."""
+    u = units or Units()
     fig, ax = new_figure(style.PAGE_WIDTH * 0.5, style.PAGE_WIDTH * 0.36)
     t = tensions.max(axis=1)
     order = np.argsort(t, kind="stable")
@@ -454,7 +470,7 @@ def friction_fit_figure(tensions: FloatArray, columns: Sequence[str], measured: 
             ax.plot(t, measured[:, c], "o", ms=3, color=color, label=f"{name} measured")
             ax.plot(t[order], predicted[order, c], color=color, lw=style.THIN,
                     label=f"model, mu = {mu:.4g}")
-        ax.set_xlabel("actuator tension")
+        ax.set_xlabel(u.label("actuator tension", "force"))
         ax.set_ylabel("bend [rad]")
         ax.legend(frameon=False, loc="best")
     return fig
