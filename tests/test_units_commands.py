@@ -112,6 +112,9 @@ def test_friction_commands(files, capsys, tmp_path):
     text = _run(capsys, "stack", "actuation", "--friction", "0.1", "--tip-angle", "0.4",
                 "--design", files / "mm.toml")
     assert "loading [N]" in text and "loading_tensions [N]" in text
+    text = _run(capsys, "stack", "actuation", "--friction", "0.1", "--radius", "4",
+                "--design", files / "mm.toml")
+    assert "target [mm]" in text and "loading_error [1/mm]" in text
 
 
 def test_fit_friction_states_the_units(files, capsys, tmp_path):

@@ -11,6 +11,7 @@ mu (and optionally the spring stiffness) to measured tensions and bends
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -31,7 +32,7 @@ from tenstack.cli.common import (
     with_springs,
 )
 from tenstack.cli.stack import _csv, stack_app
-from tenstack.cli.units_out import DIMENSIONLESS, keyed, units_json
+from tenstack.cli.units_out import DIMENSIONLESS, PER_LENGTH, keyed, units_json
 from tenstack.io.atomic import write_files
 from tenstack.io.designfile import Design
 from tenstack.io.jsonio import json_ready
@@ -56,7 +57,7 @@ JsonFlag = Annotated[bool, typer.Option("--json", help="print JSON (radians) ins
 
 
 def _summary(title: str, d: dict[str, object], json: bool, u: Units = DIMENSIONLESS,
-             kinds: dict[str, Kind] | None = None) -> None:
+             kinds: Mapping[str, Kind | str] | None = None) -> None:
     """The summary as JSON (with the design file's ``units``) or a table (each row's
     unit from ``kinds``, by its top-level key, when the file has units)."""
     if json:
@@ -65,7 +66,7 @@ def _summary(title: str, d: dict[str, object], json: bool, u: Units = DIMENSIONL
     table(title, ["quantity", "value"], _rows(d, u, kinds or {}))
 
 
-def _rows(d: dict[str, object], u: Units, kinds: dict[str, Kind],
+def _rows(d: dict[str, object], u: Units, kinds: Mapping[str, Kind | str],
           prefix: str = "") -> list[list[str]]:
     """Table rows of a summary: a nested table as one row per key, a list as its
     values joined (the JSON keeps the structure)."""
@@ -157,11 +158,12 @@ def actuation_cmd(
     res = (act.actuation(stack, cables, tip_angle, cable, overshoot) if tip_angle is not None
            else act.actuation(stack, cables, float(radius or 0.0), cable, overshoot, "radius"))
     u = design_units(design_)
-    kinds: dict[str, Kind] = {k: "force" for k in (
+    kinds: dict[str, Kind | str] = {k: "force" for k in (
         "frictionless", "loading", "unloading", "frictionless_tensions", "loading_tensions",
         "unloading_tensions")}
-    if radius is not None:
-        kinds["target"] = "length"
+    if radius is not None:  # the errors are of the curvature 1/R
+        kinds |= {"target": "length", "loading_error": PER_LENGTH,
+                  "unloading_error": PER_LENGTH}
     _summary("Actuator tension", res.to_dict(), json, u, kinds)
 
 

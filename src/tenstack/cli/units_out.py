@@ -9,7 +9,8 @@ nothing is converted here: these only label.
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Mapping
+from typing import Any, cast
 
 from tenstack.io.units import Kind, Units
 
@@ -23,7 +24,15 @@ def units_json(units: Units) -> dict[str, Any]:
     return {} if units.dimensionless else {"units": units.to_dict()}
 
 
-def keyed(units: Units, kinds: dict[str, Kind], key: str) -> str:
+#: A curvature's kind (1 / length: an error of 1/R), besides :data:`~tenstack.io.units.Kind`.
+PER_LENGTH = "1/length"
+
+
+def keyed(units: Units, kinds: Mapping[str, Kind | str], key: str) -> str:
     """A summary table's row name with the unit of its quantity, when it has one."""
     kind = kinds.get(key)
-    return units.label(key, kind) if kind is not None else key
+    if kind is None or units.dimensionless:
+        return key
+    if kind == PER_LENGTH:
+        return f"{key} [1/{units.symbol('length')}]"
+    return units.label(key, cast(Kind, kind))

@@ -83,7 +83,9 @@ class Candidate:
     the ramp), ``lumen`` the excess
     of :func:`lumen_excess`, ``margin`` the smallest Hessian eigenvalue,
     ``compliance`` the largest tip deflection per unit force (2-norm of the
-    force block of C), ``length`` the home height; ``meets`` every requirement.
+    force block of C; with friction the worst direction of the stick/slip
+    response, :func:`_compliance`), ``length`` the home height; ``meets`` every
+    requirement.
     """
 
     x: tuple[float, ...]
