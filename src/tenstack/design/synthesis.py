@@ -24,7 +24,9 @@ is found by bracketing only (no derivative is used), and the design file gets
 the ``[cables]`` table. At that pose: the lumen
 (:func:`~tenstack.design.bending.lumen_excess`), the stability margin,
 feasibility (contacts, clearance)
-and the tip compliance (:func:`~tenstack.statics.compliance`).
+and the tip compliance (:func:`~tenstack.statics.compliance`; with friction the
+worst direction of the stick/slip response to a further tip force,
+:mod:`tenstack.statics.friction_compliance`).
 
 The search is multi-objective -- actuator force, compliance against the tip
 load, stability margin, stack length -- and uses pymoo's NSGA-II: a Pareto
@@ -38,7 +40,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -52,6 +54,7 @@ from tenstack.model.segment import Segment
 from tenstack.model.springs import Springs
 from tenstack.model.stack import Stack
 from tenstack.statics import compliance, equilibrium, model, trajectory
+from tenstack.statics.friction_compliance import friction_compliance
 from tenstack.statics.results import Equilibrium
 
 #: Samples of the tension ramp that brackets tau*.
@@ -80,7 +83,9 @@ class Candidate:
     the ramp), ``lumen`` the excess
     of :func:`lumen_excess`, ``margin`` the smallest Hessian eigenvalue,
     ``compliance`` the largest tip deflection per unit force (2-norm of the
-    force block of C), ``length`` the home height; ``meets`` every requirement.
+    force block of C; with friction the worst direction of the stick/slip
+    response, :func:`_compliance`), ``length`` the home height; ``meets`` every
+    requirement.
     """
 
     x: tuple[float, ...]
@@ -173,8 +178,7 @@ def evaluate(req: Requirements, x: Sequence[float]) -> Candidate:
         return _failed(xs, math.nan, length, eq.reason)
     angle, radius = abs(float(eq.tip[2])), radius_of(stack, eq.alphas)
     lumen = lumen_excess(stack, eq.alphas, eq.tip, req.lumen_diameter)
-    comp = compliance(stack, eq)
-    cxy = float(np.linalg.norm(comp.compliance[:2, :2], 2)) if comp.success else math.inf
+    cxy = _compliance(stack, eq, req)
     meets = bool(eq.stable and eq.feasible and bent_enough(req, angle, radius)
                  and lumen <= 0 and eq.min_eigenvalue >= req.min_margin
                  and _stiffness_short(req, cxy) <= 0)
@@ -182,6 +186,18 @@ def evaluate(req: Requirements, x: Sequence[float]) -> Candidate:
     return Candidate(xs, tau, angle, lumen, float(eq.min_eigenvalue), cxy, length,
                      bool(eq.feasible), meets, why, tuple(float(a) for a in eq.alphas),
                      radius)
+
+
+def _compliance(stack: Stack, eq: Equilibrium, req: Requirements) -> float:
+    """The largest tip deflection per unit further tip force at ``eq``: the 2-norm of the
+    force block of :func:`~tenstack.statics.compliance`'s C, or with eyelet friction
+    the worst direction of the incremental stick/slip response
+    (:func:`~tenstack.statics.friction_compliance.friction_compliance`)."""
+    if req.friction is not None:
+        fc = friction_compliance(stack, eq, req.friction)
+        return fc.worst if fc.success else math.inf
+    comp = compliance(stack, eq)
+    return float(np.linalg.norm(comp.compliance[:2, :2], 2)) if comp.success else math.inf
 
 
 def _stiffness_short(req: Requirements, compliance: float) -> float:
@@ -277,7 +293,10 @@ class Synthesis:
     from-rest map, :func:`evaluate`), smallest force first;
     ``best`` the first of them (None: no design met the requirements;
     ``nearest`` then is the least violating one found). ``evaluated``: every
-    design the optimizer judged (for the figure), ``evaluations`` their count.
+    design the optimizer judged (for the figure), ``evaluations`` their count;
+    ``seeded`` how many frictionless Pareto designs began the search
+    (:func:`synthesise`, with friction; their frictionless search's
+    ``plain_evaluations`` more designs were judged for it).
     """
 
     requirements: Requirements
@@ -286,6 +305,8 @@ class Synthesis:
     nearest: Candidate | None
     evaluated: tuple[Candidate, ...]
     evaluations: int
+    seeded: int = 0
+    plain_evaluations: int = 0
 
     @property
     def success(self) -> bool:
@@ -303,7 +324,44 @@ def _non_dominated(F: np.ndarray) -> np.ndarray:
 def synthesise(req: Requirements, backend: Backend | None = None,
                chunk: int = 4) -> Synthesis:
     """The Pareto set of designs for ``req`` (module doc); seeded, each generation's
-    designs evaluated in chunks of ``chunk`` on ``backend`` (None: here)."""
+    designs evaluated in chunks of ``chunk`` on ``backend`` (None: here).
+
+    With eyelet friction the frictionless problem is solved first (the same
+    optimizer settings) and its Pareto front seeds the friction run's initial
+    population (the rest drawn at random, seeded): the friction search then
+    judges every frictionless Pareto design under friction, so its pick needs
+    no more actuator force than the frictionless pick does under the same
+    friction (when that one meets the requirements there). The friction map
+    is the frictionless one made costlier, and the designs that bend with the
+    least force frictionless are where to start; a random start with the few
+    generations the budget allows found worse ones.
+    """
+    if req.friction is None:
+        return _search(req, backend, chunk, ())
+    plain = synthesise(replace(req, cables=Cables()), backend, chunk)
+    seeds = tuple(c.x for c in plain.front[:req.optimizer.population])
+    return replace(_search(req, backend, chunk, seeds), seeded=len(seeds),
+                   plain_evaluations=plain.evaluations)
+
+
+def _initial(problem: Any, req: Requirements, seeds: tuple[tuple[float, ...], ...]
+             ) -> Any:
+    """The initial population: ``seeds`` first, then seeded random designs (pymoo's
+    sampling; the segment count is rounded by the evaluation, as NSGA-II's are)."""
+    from pymoo.operators.sampling.rnd import FloatRandomSampling
+
+    opt = req.optimizer
+    if not seeds:
+        return FloatRandomSampling()
+    rest = opt.population - len(seeds)
+    rng = np.random.default_rng(opt.seed)
+    fill = FloatRandomSampling()(problem, rest, random_state=rng).get("X") if rest > 0 \
+        else np.zeros((0, len(VARIABLES)))
+    return np.vstack([np.array(seeds, dtype=float), fill])
+
+
+def _search(req: Requirements, backend: Backend | None, chunk: int,
+            seeds: tuple[tuple[float, ...], ...]) -> Synthesis:
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.core.problem import Problem
     from pymoo.optimize import minimize
@@ -328,8 +386,9 @@ def synthesise(req: Requirements, backend: Backend | None = None,
             out["G"] = np.array([c.violations(req) for c in cands])
 
     opt = req.optimizer
-    minimize(_Design(), NSGA2(pop_size=opt.population), ("n_gen", opt.generations),
-             seed=opt.seed, verbose=False)
+    problem = _Design()
+    minimize(problem, NSGA2(pop_size=opt.population, sampling=_initial(problem, req, seeds)),
+             ("n_gen", opt.generations), seed=opt.seed, verbose=False)
     meets = [c for c in seen if c.meets]
     front: list[Candidate] = []
     if meets:
