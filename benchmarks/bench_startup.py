@@ -35,6 +35,14 @@ COMMANDS: dict[str, tuple[list[str], float]] = {
     "stack equilibrium": (["stack", "equilibrium", "--h1", "0.2", "--h2", "1", "--h3", "0.2",
                            "--l1", "1", "--l2", "0.8", "--tensions", "0.6", "0.2"], 0.4),
 }
+#: the libraries' own import time, the floor under the targets
+_TYPER = ("import importlib.util, numpy, typer, rich.table\n"
+          "if importlib.util.find_spec('typer._adapters'): import typer._adapters\n")
+FLOORS: dict[str, str] = {
+    "numpy + typer + rich table": _TYPER,
+    "+ python-flint (certified roots)": _TYPER + "import flint\n",
+    "+ numba (compiled statics)": _TYPER + "import flint, numba\n",
+}
 HEAVY = ("numba", "scipy", "sympy", "matplotlib", "pyarrow", "dask", "dash")
 PROBE = ("import runpy, sys\nsys.argv = ['tenstack', *sys.argv[1:]]\n"
          "try:\n    runpy.run_module('tenstack', run_name='__main__')\n"
@@ -85,6 +93,12 @@ def main() -> None:
     numpy, numpy_cpu = best_of([sys.executable, "-c", "import numpy"], n)
     print(f"baselines (best of {n}, wall / CPU): python -c pass {bare:.3f} / {bare_cpu:.3f} s, "
           f"import numpy {numpy:.3f} / {numpy_cpu:.3f} s")
+    # what a single-design command cannot start below: the libraries it computes
+    # and prints with, nothing of tenstack (typer >= 0.29 coerces every option
+    # with pydantic, hence typer._adapters)
+    for label, code in FLOORS.items():
+        t, c = best_of([sys.executable, "-c", code], n)
+        print(f"floor {label}: {t:.3f} / {c:.3f} s")
     print(f"{'command':<19} {'wall [s]':>8} {'CPU [s]':>8} {'target':>7} {'x numpy':>8}  "
           + ("  other CPU  speed-up  " if other else "") + "verdict  heavy imports")
     for name, (argv, target) in COMMANDS.items():
