@@ -62,23 +62,56 @@ def test_unreachable_with_friction_is_reported(setup):
     assert np.linalg.norm(eq.tip[:2] - (0.0, -40.0)) == pytest.approx(res.distance, abs=1e-12)
 
 
-def test_cli_reach_with_friction_and_refusals(setup, capsys):
+def test_theta_targets_with_friction_land_on_all_three(setup):
+    """(x, y, theta) of a friction equilibrium: on the surface the two tensions sweep,
+    so the least-squares point is the target itself, theta included."""
+    stack, grid, _ = setup
+    made = equilibrium(stack, tensions=(1.5, 0.4), cables=CABLES)
+    res = reach_with_friction(stack, made.tip, CABLES, grid=grid)
+    assert res.reached and res.distance <= LAND * model(stack).size
+    assert abs(res.best.theta_error) <= LAND
+
+
+@pytest.fixture(scope="module")
+def length_grid(setup):
+    return reach_grid(setup[0], "length", points=8)
+
+
+@pytest.mark.parametrize("u", [(1.5, 0.0), (0.0, 0.7)])
+def test_length_control_with_friction_lands_rechecked_by_the_cli(setup, length_grid, capsys, u):
+    """A target on one taut cable's loading curve: lengths found, the slack cable at its
+    longest; ``stack equilibrium --lengths --friction`` lands there to 1e-9."""
+    stack, _, path = setup
+    made = equilibrium(stack, tensions=u, cables=CABLES)
+    res = reach_with_friction(stack, made.tip[:2], CABLES, grid=length_grid, mode="length")
+    assert res.reached and res.mode == "length", res.reason
+    taut = 0 if u[0] > 0 else 1
+    assert res.best.commands[taut] == pytest.approx(made.lengths[taut], abs=1e-8)
+    assert res.best.commands[1 - taut] == length_grid.hi[1 - taut]
+    L = res.best.commands
+    assert main(["stack", "equilibrium", "--design", str(path), "--lengths", repr(L[0]),
+                 repr(L[1]), "--friction", "0.1", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["stable"] and out["feasible"]
+    assert np.linalg.norm(np.array(out["tip"][:2]) - made.tip[:2]) <= LAND
+
+
+def test_length_control_off_the_taut_curves_is_unreachable(setup, length_grid):
+    stack, _, _ = setup
+    made = equilibrium(stack, tensions=(1.5, 0.4), cables=CABLES)  # both cables pulling
+    res = reach_with_friction(stack, made.tip[:2], CABLES, grid=length_grid, mode="length")
+    assert not res.reached and res.distance > 1e-3
+    eq = equilibrium(stack, lengths=res.best.commands, cables=CABLES)
+    assert np.linalg.norm(eq.tip[:2] - made.tip[:2]) == pytest.approx(res.distance, abs=1e-12)
+
+
+def test_cli_reach_with_friction_theta_and_all(setup, capsys):
     stack, _, path = setup
     made = equilibrium(stack, tensions=(1.5, 0.4), cables=CABLES)
-    x, y = (repr(float(v)) for v in made.tip[:2])
-    assert main(["stack", "reach", "--design", str(path), "--target", x, y, "--grid", "12",
-                 "--json"]) == 0
+    x, y, th = (repr(float(v)) for v in made.tip)
+    assert main(["stack", "reach", "--design", str(path), "--target", x, y, "--theta", th,
+                 "--grid", "12", "--all", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["reached"] and out["friction"]["friction"] == 0.1
-    assert np.linalg.norm(np.array(out["tip"][:2]) - made.tip[:2]) <= LAND
-    for extra, message in ((["--mode", "length"], "tension control only"),
-                           (["--theta", "0.5"], "takes no --theta")):
-        assert main(["stack", "reach", "--design", str(path), "--target", x, y,
-                     *extra]) == 2
-        err = capsys.readouterr().err
-        assert message in err and err.count("\n") == 1
-    csv = path.parent / "p.csv"
-    csv.write_text("x,y\n0,20\n1,20\n")
-    assert main(["stack", "follow", "--design", str(path), "--path", str(csv)]) == 2
-    err = capsys.readouterr().err
-    assert "does not model eyelet friction" in err and err.count("\n") == 1
+    assert np.linalg.norm(np.array(out["tip"]) - made.tip) <= LAND
+    assert out["solutions"] and all(s["reached"] for s in out["solutions"])

@@ -74,21 +74,10 @@ def _frictionless_follow(design: Design) -> None:
             "the frictionless Jacobian; give a design whose [cables] friction is 0")
 
 
-def _reach_cables(design: Design, friction: str | None, entry: str | None, mode: str,
-                  theta: float | None) -> Cables | None:
-    """The cables of a reach (None: frictionless); friction in tension control, (x, y)."""
+def _reach_cables(design: Design, friction: str | None, entry: str | None) -> Cables | None:
+    """The cables of a reach or a follow (None: frictionless)."""
     cables = cables_of(design, friction, entry)
-    if cables.frictionless:
-        return None
-    if mode != "tension":
-        raise typer.BadParameter("stack reach with eyelet friction works in tension control "
-                                 "only (its secant fit is not verified for length control, "
-                                 "where a slack cable's command moves nothing)")
-    if theta is not None:
-        raise typer.BadParameter("stack reach with eyelet friction takes no --theta: a secant "
-                                 "fit of the kinked friction map cannot certify the "
-                                 "least-squares point of three conditions on two tensions")
-    return cables
+    return None if cables.frictionless else cables
 
 
 def _checked_grid(points: int) -> int:
@@ -122,9 +111,15 @@ def reach_cmd(
     """The cable commands (tensions, or lengths with --mode length) that put the tip at
     a target, the pose reached from rest exactly as `stack equilibrium` reaches it.
 
-    With eyelet friction (--friction, or the design's [cables]): tension control and
-    (x, y) targets only, the tensions found by a secant (Broyden) fit on the from-rest
-    loading map with friction, seeded by the frictionless answer.
+    With --theta the tip angle is a third condition on two commands: the answer is
+    the least-squares point (theta weighed by the stack's home height), which reaches
+    the target only where the stack can take that pose.
+
+    With eyelet friction (--friction, or the design's [cables]): Newton on the
+    from-rest loading map with friction (the Jacobian with the final eyelet states
+    held), seeded by the frictionless answers. In length control from rest a second
+    cable cannot go taut under friction, so only targets on the curve of one taut
+    cable are reached (the other, slack, commanded at its longest length).
 
     Several commands can reach one target (a cable slack, or both pulling): the
     default answer is the stable, feasible one with the smallest largest tension
@@ -139,14 +134,14 @@ def reach_cmd(
     check_numbers("--max-tension", max_tension)
     stack = stack_of(design_, springs_, segments)
     point = (*target, theta) if theta is not None else target
-    cables = _reach_cables(design_, friction, entry, md, theta)
+    cables = _reach_cables(design_, friction, entry)
     if cables is None:
         res = reach_mod.reach(stack, point, md, tip_force, tip_moment,
                               points=_checked_grid(grid), max_tension=max_tension)
     else:
         res = friction_mod.reach_with_friction(stack, point, cables, tip_force, tip_moment,
                                                points=_checked_grid(grid),
-                                               max_tension=max_tension)
+                                               max_tension=max_tension, mode=md)
     units = design_units(design_)
     if json:
         emit_json(res.to_dict(every=all_) | {"units": units.to_dict(), "friction": (

@@ -30,17 +30,22 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 
 from tenstack.model.cables import Cables
 from tenstack.model.stack import Stack
+from tenstack.statics.capstan import beyond, chain
 from tenstack.statics.command import Command
-from tenstack.statics.continuation import Tracker
+from tenstack.statics.continuation import Tracker, rest_pose
 from tenstack.statics.control import ControlMode, Mode, control_mode
 from tenstack.statics.equilibria import equilibrium, finish, state_of
+from tenstack.statics.eyelets import SLIP_IN, SLIP_OUT, FrictionState, friction_tangent
+from tenstack.statics.friction import FrictionControl, friction_mode
 from tenstack.statics.model import FloatArray, StackModel, model
 from tenstack.statics.results import ContactEvent, Equilibrium
+from tenstack.statics.solvers import State
 
 #: Iterations of one :func:`solve_commands` (a reached target takes a handful).
 MAX_ITERATIONS = 40
@@ -70,10 +75,10 @@ class Problem:
 
     ``cables`` with eyelet friction: :class:`FromRest` then gives the equilibrium
     of the loading path from rest (:func:`~tenstack.statics.equilibrium` with
-    ``cables``), a map that kinks where an eyelet sticks or slips; the exact
-    Jacobian (:func:`tip_jacobian`) and :class:`FromState` are the frictionless
-    model's only, so a fit with friction is a secant one
-    (:mod:`~tenstack.statics.reach_friction`).
+    ``cables``), a map that kinks where an eyelet sticks or slips, and
+    :class:`FromState` continues the friction state (the eyelets' stick and slip
+    carried from the last equilibrium); :func:`tip_jacobian` is then the tangent
+    with the final eyelet states held (:func:`friction_jacobian`).
     """
 
     stack: Stack
@@ -89,6 +94,17 @@ class Problem:
     @property
     def m(self) -> StackModel:
         return model(self.stack)
+
+    @property
+    def friction(self) -> bool:
+        """Whether the eyelets have friction (``cables`` with some mu > 0)."""
+        return self.cables is not None and not self.cables.frictionless
+
+    @cached_property
+    def driven(self) -> ControlMode:
+        """The control mode with the eyelet friction of ``cables`` (``control`` itself
+        without friction); made once per problem (it compiles the eyelets)."""
+        return friction_mode(self.control, self.stack, self.cables)
 
     def command(self, u: FloatArray) -> Command:
         return Command(np.array(u, dtype=float), np.array(self.tip_force, dtype=float),
@@ -128,14 +144,21 @@ class FromState:
 
     def __call__(self, u: FloatArray) -> Outcome:
         p, m = self.problem, self.problem.m
-        tracker = Tracker(m, p.control)
-        u1 = p.command(u)
-        res = tracker.follow(state_of(m, self.start), p.command(self.u0), u1, stop_at_snap=True)
+        control = p.driven
+        tracker = Tracker(m, control)
+        u0, u1 = p.command(self.u0), p.command(u)
+        st = state_of(m, self.start)
+        if p.friction:
+            try:  # the eyelet states, references and history of the last equilibrium
+                st = control.resume(m, st, self.start.friction, u0)
+            except ValueError as exc:
+                return Outcome(None, (), str(exc))
+        res = tracker.follow(st, u0, u1, stop_at_snap=True)
         if res.failure is not None:
             return Outcome(None, (), res.failure.message)
         if res.s_stop is not None or tracker.snaps:
             return Outcome(None, (), "stability is lost on the way (a snap-through)")
-        return Outcome(finish(p.control, m, res.state, u1), tuple(tracker.events))
+        return Outcome(finish(control, m, res.state, u1), tuple(tracker.events))
 
     def anchored(self, eq: Equilibrium, u: FloatArray) -> FromState:
         """The map continued from an accepted equilibrium ``eq`` of command ``u``: each
@@ -143,7 +166,8 @@ class FromState:
         return FromState(self.problem, eq, u)
 
 
-def tip_jacobian(problem: Problem, eq: Equilibrium, u: FloatArray) -> FloatArray:
+def tip_jacobian(problem: Problem, eq: Equilibrium, u: FloatArray,
+                 from_rest: bool = False) -> FloatArray:
     """d(x, y, theta)/du (3, 2) at equilibrium ``eq`` of command ``u`` (implicit function
     theorem: the control mode's tangent for a unit change of each cable).
 
@@ -153,6 +177,8 @@ def tip_jacobian(problem: Problem, eq: Equilibrium, u: FloatArray) -> FloatArray
     reached with both taut, and a slack cable's command (moving nothing) must
     first come down to its length (:func:`solve_commands` steps from there).
     """
+    if problem.friction and eq.friction is not None:
+        return friction_jacobian(problem, eq, u, from_rest)
     m, control = problem.m, problem.control
     st = state_of(m, eq)
     at = np.array(u, dtype=float)
@@ -166,6 +192,75 @@ def tip_jacobian(problem: Problem, eq: Equilibrium, u: FloatArray) -> FloatArray
         dalpha = control.tangent(m, st, Command(du, np.zeros(2), 0.0), problem.command(at))
         jac[:, j] = st.ev.jac @ dalpha
     return jac
+
+
+def friction_jacobian(problem: Problem, eq: Equilibrium, u: FloatArray,
+                      from_rest: bool = False) -> FloatArray:
+    """d(x, y, theta)/du (3, 2) with eyelet friction: the tangent of the friction
+    equilibrium ``eq`` (its eyelet states, read back from its report, held) for a unit
+    change of each cable (:func:`~tenstack.statics.eyelets.friction_tangent`).
+
+    It is the exact derivative of :class:`FromState` (a continuation keeps the
+    states), and of the from-rest loading map (:class:`FromRest`) wherever no
+    eyelet of ``eq`` sticks: a slipping eyelet holds the capstan ratio whatever
+    the path was, so the equilibrium is a function of the final command alone.
+    A sticking eyelet holds the length it had where it stuck on the path, which
+    moves with the command: there the held-state tangent is a model of the
+    loading map, not its derivative (the fits accept only steps that reduce the
+    residual measured on the map itself). A slack cable's column is the
+    tangent of loading it (tension control), its eyelets slipping the way the
+    cable moves through them: on the loading path from rest (``from_rest``) the
+    way the length beyond each moved from rest to ``eq`` (the ramp pulls it
+    with the other cable), in a continuation the way the tangent moves it; in
+    length control zero (a slack cable's length moves nothing).
+    """
+    m, control = problem.m, problem.driven
+    at = problem.command(np.array(u, dtype=float))
+    st = control.resume(m, state_of(m, eq), eq.friction, at)
+    jac = np.zeros((3, 2))
+    for j in (0, 1):
+        du = np.zeros(2)
+        du[j] = 1.0
+        cmd = Command(du, np.zeros(2), 0.0)
+        if isinstance(st, FrictionState) and problem.mode == "tension" and st.slack[j]:
+            moved = None
+            if from_rest:
+                rest = rest_pose(control, m, at)
+                if isinstance(rest, State):
+                    moved = beyond(st.ev.rho)[j] - beyond(rest.ev.rho)[j]
+            dalpha = _loading_tangent(control, st, j, cmd, moved)
+        else:
+            dalpha = control.tangent(m, st, cmd, at)
+        jac[:, j] = st.ev.jac @ dalpha
+    return jac
+
+
+def _loading_tangent(control: ControlMode, st: FrictionState, j: int, du: Command,
+                     moved: FloatArray | None) -> FloatArray:
+    """The tangent of pulling slack cable ``j`` (tension control): each of its eyelets
+    slips the way the cable moves through it (in where the length beyond it shortens,
+    out where it grows: :func:`~tenstack.statics.return_mapping.settle`'s rule for a
+    cable loaded from slack): by ``moved`` (the change of the lengths beyond since
+    rest) when given, else by the tangent's own rates, iterated to a consistent set."""
+    assert isinstance(control, FrictionControl)
+    sign = st.sign.copy()
+    sign[j] = SLIP_IN if moved is None else np.where(moved > 0, SLIP_OUT, SLIP_IN)
+    slack = st.slack.copy()
+    slack[j] = False
+    dalpha = np.zeros(st.a.shape[0])
+    for _ in range(st.a.shape[0] + 1):
+        fs = replace(st, sign=sign, slack=slack,
+                     chain=chain(control.ey, st.a, st.held, sign, np.zeros(2), st.pieces, slack))
+        dalpha = friction_tangent(fs, du)
+        if moved is not None:
+            break
+        rate = beyond(st.ev.drho * dalpha)[j]
+        want = np.where(rate > 0, SLIP_OUT, SLIP_IN)
+        if np.array_equal(want, sign[j]):
+            break
+        sign = sign.copy()
+        sign[j] = want
+    return dalpha
 
 
 @dataclass(frozen=True)
@@ -247,9 +342,9 @@ def solve_commands(problem: Problem, forward: FromRest | FromState, target: Targ
     for _ in range(iterations):
         if err <= goal:
             break
-        J = target.rows(tip_jacobian(problem, eq, u))
+        J = target.rows(tip_jacobian(problem, eq, u, isinstance(forward, FromRest)))
         base = u.copy()
-        if problem.mode == "length":
+        if problem.mode == "length" and not problem.friction:
             # a slack cable is moved from just taut (its Jacobian column's point)
             slack = np.array([j not in eq.active for j in (0, 1)])
             base = np.where(slack, np.minimum(base, eq.lengths), base)
