@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from tenstack.cli.cables import EntryOpt, FrictionOpt, cables_of
+from tenstack.cli.cables import EntryOpt, FrictionOpt, cables_of, eyelet_cells, eyelet_header
 from tenstack.cli.common import (
     Segments,
     SpringFlags,
@@ -63,15 +63,6 @@ MaxTensionOpt = Annotated[float | None, typer.Option(
 
 def _fmt(v: float | None) -> str:
     return "-" if v is None else (f"{v:.10g}" if math.isfinite(v) else str(v))
-
-
-def _frictionless_follow(design: Design) -> None:
-    """Refuse eyelet friction in follow (:func:`~tenstack.statics.follow.follow_path`)."""
-    if not cables_of(design, None, None).frictionless:
-        raise typer.BadParameter(
-            "stack follow does not model eyelet friction: a followed path is one drive whose "
-            "eyelets stick, slip and reverse with its history, and its continuation fits use "
-            "the frictionless Jacobian; give a design whose [cables] friction is 0")
 
 
 def _reach_cables(design: Design, friction: str | None, entry: str | None) -> Cables | None:
@@ -197,13 +188,18 @@ def _follow_csv(stack: Any, res: Any, units: Units) -> str:
               units.label(f"command_{word}_right", kind), *[f"alpha_{n}" for n in names],
               L("x"), L("y"), "theta", F("tension_left"), F("tension_right"), L("distance"),
               "on_path", "stable", "feasible"]
-    rows = []
+    if res.friction:  # the eyelets' states, piece tensions and the events on the way
+        header += [*eyelet_header(stack), "eyelet_events"]
+    rows: list[list[object]] = []
     for k in range(len(res.path)):
         rows.append([k, float(res.path[k, 0]), float(res.path[k, 1]),
                      *map(float, res.commands[k]), *map(float, res.alphas[k]),
                      *map(float, res.tips[k]), *map(float, res.tensions[k]),
                      float(res.distance[k]), bool(res.on_path[k]), bool(res.stable[k]),
                      bool(res.feasible[k])])
+        if res.friction:
+            rows[-1] += [*eyelet_cells(stack, res.friction[k]), "; ".join(
+                f"{e.cable} {e.where} {e.before}->{e.after}" for e in res.eyelet_events[k])]
     return _csv(header, rows)
 
 
@@ -220,10 +216,17 @@ def follow_cmd(
     grid: GridOpt = 16,
     max_tension: MaxTensionOpt = None,
     out: OutOpt = Path("follow"),
+    friction: FrictionOpt = None,
+    entry: EntryOpt = None,
     json: JsonFlag = False,
     *, design_: Design, springs_: SpringFlags,
 ) -> None:
     """The command trajectory that keeps the tip on a path, by continuation (no jumps).
+
+    With eyelet friction (--friction, or the design's [cables]) the path is one drive
+    through the eyelets: each step continues the last row's stick and slip; the CSV
+    adds every row's eyelet states, piece tensions and the stick/slip changes on the
+    way to it.
 
     The first point is reached from rest as `stack reach` reaches it; each next one
     from the equilibrium before it. Where the path leaves the reachable set, or staying
@@ -236,11 +239,12 @@ def follow_cmd(
     check_numbers("--tip-moment", tip_moment)
     check_numbers("--max-tension", max_tension)
     stack = stack_of(design_, springs_, segments)
-    _frictionless_follow(design_)
+    cables = _reach_cables(design_, friction, entry)
     points = _read_path(path)
     seeds = grid_mod.reach_grid(stack, md, tip_force, tip_moment, _checked_grid(grid),
                                 max_tension)
-    res = follow_mod.follow_path(stack, points, md, tip_force, tip_moment, grid=seeds)
+    res = follow_mod.follow_path(stack, points, md, tip_force, tip_moment, grid=seeds,
+                                 cables=cables)
     from tenstack.plotting import mpl
     from tenstack.plotting.inverse import follow_figure
 
@@ -253,7 +257,8 @@ def follow_cmd(
         "mode": res.mode, "points": len(res.path), "success": res.success,
         "on_path": int(res.on_path.sum()), "max_distance": res.max_distance,
         "tolerance": res.tolerance, "events": [e.to_dict() for e in res.events],
-        "units": units.to_dict(), "files": written}
+        "units": units.to_dict(), "friction": (cables or Cables()).to_table(),
+        "files": written}
     if json:
         emit_json(summary)
         return

@@ -14,6 +14,17 @@ Where the tip cannot stay on the path the result says where and why
 followed and its distance given, until the path comes back), a snap-through
 or the loss of the equilibrium cannot be avoided, or a contact begins or ends
 on the way (the located :class:`~tenstack.statics.results.ContactEvent`).
+
+With eyelet friction (``cables``) the path is one drive through the eyelets:
+the first point is reached by loading from rest
+(:func:`~tenstack.statics.reach_friction.reach_with_friction`), and every step's
+fit continues the full friction state of the row before (its eyelets' stick and
+slip, the lengths the sticking ones hold, the history:
+:class:`~tenstack.statics.inverse.FromState`), with the Jacobian of that state
+(:func:`~tenstack.statics.inverse.friction_jacobian`, exact for the
+continuation). Each row reports its eyelet states and the eyelet events (stick
+and slip changes) on the way to it; a path followed back shows the friction's
+hysteresis in the commands.
 """
 
 from __future__ import annotations
@@ -25,11 +36,15 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
+from tenstack.model.cables import Cables
 from tenstack.model.stack import Stack
 from tenstack.statics.control import Mode, control_mode
+from tenstack.statics.eyelets import EyeletEvent, EyeletReport
+from tenstack.statics.follow_friction import slip_fit
 from tenstack.statics.inverse import FromState, Problem, Target, solve_commands
 from tenstack.statics.model import FloatArray, load_vector, model
 from tenstack.statics.reach import REACH_RTOL, reach
+from tenstack.statics.reach_friction import reach_with_friction
 from tenstack.statics.reach_grid import ReachGrid, reach_grid
 from tenstack.statics.results import ContactEvent, Equilibrium
 
@@ -38,9 +53,13 @@ MAX_HALVINGS = 6
 #: Newton iterations and forward evaluations per target (a warm start converges in a few).
 STEP_ITERATIONS = 20
 STEP_EVALUATIONS = 30
+#: With friction, a step's fit changes the commands by at most this fraction of their
+#: size (the trust region of :func:`~tenstack.statics.inverse.solve_commands`) beyond
+#: twice the predicted change.
+TRUST = 0.25
 
 EventKind = Literal["unreachable", "reachable again", "snap-through", "no equilibrium",
-                    "contact onset", "contact release"]
+                    "contact onset", "contact release", "eyelet"]
 
 
 @dataclass(frozen=True)
@@ -64,7 +83,10 @@ class PathFollow:
     ``distance`` (P,) from the tip to its path point; ``on_path`` (P,) within
     ``tolerance``; ``stable``/``feasible`` (P,). Rows after the stack lost its
     equilibrium are NaN. ``events`` in path order; ``success``: every point
-    followed (to ``tolerance``).
+    followed (to ``tolerance``). With eyelet friction ``friction`` holds every
+    row's eyelet report (None where the row has no equilibrium; empty without
+    friction) and ``eyelet_events`` (P,) the stick and slip changes on the way to
+    each row (from rest for row 0).
     """
 
     mode: Mode
@@ -79,6 +101,8 @@ class PathFollow:
     feasible: np.ndarray
     events: tuple[PathEvent, ...]
     tolerance: float
+    friction: tuple[EyeletReport | None, ...] = ()
+    eyelet_events: tuple[tuple[EyeletEvent, ...], ...] = ()
 
     @property
     def success(self) -> bool:
@@ -101,18 +125,12 @@ def _path(points: ArrayLike) -> FloatArray:
 
 def follow_path(stack: Stack, points: ArrayLike, mode: Mode = "tension",
                 tip_force: ArrayLike = (0.0, 0.0), tip_moment: float = 0.0,
-                grid: ReachGrid | None = None) -> PathFollow:
+                grid: ReachGrid | None = None, cables: Cables | None = None) -> PathFollow:
     """Follow the tip path ``points`` (P, 2) by continuation (module doc).
 
     ``grid`` seeds the reach of the first point
-    (:func:`~tenstack.statics.reach_grid.reach_grid`).
-
-    Frictionless eyelets only: with friction a followed path is one drive whose
-    eyelets stick, slip and reverse with its history (not the from-rest map of
-    :mod:`~tenstack.statics.reach_friction`), and each step's fit continues the
-    frictionless equilibrium with the frictionless Jacobian
-    (:class:`~tenstack.statics.inverse.FromState`); ``tenstack stack follow``
-    refuses a design with friction.
+    (:func:`~tenstack.statics.reach_grid.reach_grid`); ``cables`` with eyelet
+    friction: the path through the eyelets, their history carried (module doc).
     """
     path = _path(points)
     control = control_mode(mode)
@@ -127,26 +145,50 @@ def follow_path(stack: Stack, points: ArrayLike, mode: Mode = "tension",
     events: list[PathEvent] = []
     if grid is None:
         grid = reach_grid(stack, control.name, tip_force, tip_moment)
-    problem = Problem(stack, control.name, (float(load[0]), float(load[1])), float(load[2]))
-    first = reach(stack, path[0], control.name, tip_force, tip_moment, grid=grid)
+    friction = cables is not None and not cables.frictionless
+    problem = Problem(stack, control.name, (float(load[0]), float(load[1])), float(load[2]),
+                      cables if friction else None)
+    reports: list[EyeletReport | None] = [None] * P
+    changes: list[tuple[EyeletEvent, ...]] = [()] * P
+    if friction:
+        assert cables is not None
+        first = reach_with_friction(stack, path[0], cables, tip_force, tip_moment, grid=grid,
+                                    mode=control.name)
+    else:
+        first = reach(stack, path[0], control.name, tip_force, tip_moment, grid=grid)
+
+    def result() -> PathFollow:
+        return PathFollow(control.name, path, cmds, alphas, tips, tens, dist, on, stable,
+                          feasible, tuple(events), tol, tuple(reports) if friction else (),
+                          tuple(changes) if friction else ())
+
     if first.best is None:
         events.append(PathEvent(0, "no equilibrium", first.reason))
-        return PathFollow(control.name, path, cmds, alphas, tips, tens, dist, on, stable,
-                          feasible, tuple(events), tol)
+        return result()
     eq: Equilibrium = first.best.equilibrium
     u = np.array(first.best.commands)
     lost = not first.reached
     if lost:
         events.append(PathEvent(0, "unreachable", first.reason))
 
-    def record(k: int, e: Equilibrium, c: FloatArray) -> None:
+    def record(k: int, e: Equilibrium, c: FloatArray, before: Equilibrium | None) -> None:
         cmds[k], tips[k], alphas[k], tens[k] = c, e.tip, e.alphas, e.tensions
         dist[k] = float(np.linalg.norm(e.tip[:2] - path[k]))
         on[k], stable[k], feasible[k] = dist[k] <= tol, e.stable, e.feasible
+        if e.friction is not None:
+            # the history grows along the drive: this row's events follow the last row's
+            known = 0 if before is None or before.friction is None else \
+                len(before.friction.events)
+            reports[k], changes[k] = e.friction, e.friction.events[known:]
+            events.extend(PathEvent(k, "eyelet", f"{ev.cable} {ev.where}: {ev.before} -> "
+                                    f"{ev.after} (tension ratio {ev.ratio:.6g})")
+                          for ev in changes[k])
 
-    record(0, eq, u)
+    record(0, eq, u, None)
+    pace = _Pace(None, 1e-3 * grid.max_tension if control.name == "tension" else
+                 1e-3 * float(max(grid.hi)))
     for k in range(1, P):
-        step = _step(problem, grid, eq, u, path[k - 1], path[k], tol, lost)
+        step = _step(problem, grid, eq, u, path[k - 1], path[k], tol, lost, pace)
         for ev in step.contacts:
             kind: EventKind = "contact onset" if ev.kind == "onset" else "contact release"
             events.append(PathEvent(k, kind, f"{ev.bodies[0]} / {ev.bodies[1]} ({ev.feature}) "
@@ -154,8 +196,8 @@ def follow_path(stack: Stack, points: ArrayLike, mode: Mode = "tension",
         if step.equilibrium is None:
             events.append(PathEvent(k, "no equilibrium", step.why))
             break
-        eq, u = step.equilibrium, step.u
-        record(k, eq, u)
+        before, eq, u = eq, step.equilibrium, step.u
+        record(k, eq, u, before)
         if not on[k] and not lost:
             if "snap" in step.why:
                 events.append(PathEvent(k, "snap-through", "staying on the path needs a "
@@ -169,8 +211,7 @@ def follow_path(stack: Stack, points: ArrayLike, mode: Mode = "tension",
         elif on[k] and lost:
             events.append(PathEvent(k, "reachable again", "the tip is on the path again"))
         lost = not on[k]
-    return PathFollow(control.name, path, cmds, alphas, tips, tens, dist, on, stable, feasible,
-                      tuple(events), tol)
+    return result()
 
 
 @dataclass(frozen=True)
@@ -182,7 +223,7 @@ class _Step:
 
 
 def _step(problem: Problem, grid: ReachGrid, eq: Equilibrium, u: FloatArray,
-          a: FloatArray, b: FloatArray, tol: float, lost: bool) -> _Step:
+          a: FloatArray, b: FloatArray, tol: float, lost: bool, pace: _Pace) -> _Step:
     """From ``eq`` (command ``u``, tip near ``a``) to path point ``b``: the target moves
     along the segment, its move halved where Newton falls short (at most
     :data:`MAX_HALVINGS` times in a row, never below 2^-MAX_HALVINGS of the segment, so
@@ -193,15 +234,31 @@ def _step(problem: Problem, grid: ReachGrid, eq: Equilibrium, u: FloatArray,
     t_done, h, halvings = 0.0, 1.0, MAX_HALVINGS if lost else 0
     contacts: list[ContactEvent] = []
     why = ""
+    rate = pace.rate
     while t_done < 1.0:
         h = min(h, 1.0 - t_done)
         goal = a + (t_done + h) * (b - a)
         target = Target((float(goal[0]), float(goal[1])), 1.0)
-        fit = solve_commands(problem, FromState(problem, eq, u), target, u, grid.lo, grid.hi,
-                             iterations=STEP_ITERATIONS, evaluations=STEP_EVALUATIONS)
+        u0, max_step = u, math.inf
+        if problem.friction:
+            # the fit is anchored at the row's start (the eyelets' history): it starts
+            # from the commands extrapolated along the path, inside a trust region
+            move = h * float(np.linalg.norm(b - a))
+            u0 = u if rate is None else np.clip(u + rate * move, grid.lo, grid.hi)
+            max_step = max(2.0 * float(np.abs(u0 - u).max()),
+                           TRUST * max(float(np.abs(u).max()), pace.scale))
+        fit = slip_fit(problem, eq, u, target, grid.lo, grid.hi, tol) \
+            if problem.friction else None
+        if fit is None:
+            fit = solve_commands(problem, FromState(problem, eq, u), target, u0, grid.lo,
+                                 grid.hi, iterations=STEP_ITERATIONS,
+                                 evaluations=STEP_EVALUATIONS, max_step=max_step)
         ok = fit.error <= tol
         if fit.equilibrium is not None and (ok or halvings >= MAX_HALVINGS
                                             or h <= 2.0 ** -MAX_HALVINGS):
+            move = h * float(np.linalg.norm(b - a))
+            if ok and move > 0:
+                rate = (fit.u - u) / move
             eq, u = fit.equilibrium, fit.u
             contacts += fit.events
             t_done += h
@@ -213,4 +270,14 @@ def _step(problem: Problem, grid: ReachGrid, eq: Equilibrium, u: FloatArray,
             continue
         h *= 0.5
         halvings += 1
+    pace.rate = rate
     return _Step(u, eq, tuple(contacts), why)
+
+
+@dataclass
+class _Pace:
+    """The command change per unit of path length of the last step followed (friction:
+    the predictor of the next step's fit), and the command scale of the trust region."""
+
+    rate: FloatArray | None
+    scale: float

@@ -31,6 +31,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from functools import cached_property
+from typing import Protocol
 
 import numpy as np
 
@@ -162,7 +163,14 @@ class FromState:
 
     def anchored(self, eq: Equilibrium, u: FloatArray) -> FromState:
         """The map continued from an accepted equilibrium ``eq`` of command ``u``: each
-        step of a fit is a short continuation from the last (warm, and no jump)."""
+        step of a fit is a short continuation from the last (warm, and no jump).
+
+        With eyelet friction the map stays anchored at ``start``: the equilibrium a
+        command leads to depends on the path (the eyelets' history), and the fit's
+        answer must be the one the straight drive from ``u0`` gives, not that of
+        the zigzag of its iterates."""
+        if self.problem.friction:
+            return self
         return FromState(self.problem, eq, u)
 
 
@@ -211,26 +219,38 @@ def friction_jacobian(problem: Problem, eq: Equilibrium, u: FloatArray,
     tangent of loading it (tension control), its eyelets slipping the way the
     cable moves through them: on the loading path from rest (``from_rest``) the
     way the length beyond each moved from rest to ``eq`` (the ramp pulls it
-    with the other cable), in a continuation the way the tangent moves it; in
-    length control zero (a slack cable's length moves nothing).
+    with the other cable), in a continuation the way the other cable's tangent
+    draws it (its own pull is small at first; with both slack, the way its own
+    tangent moves it); in length control zero (a slack cable's length moves
+    nothing). These columns are one-sided: which way a slack cable's eyelets
+    slip depends on the step, so there the model is one piece of the map.
     """
     m, control = problem.m, problem.driven
     at = problem.command(np.array(u, dtype=float))
     st = control.resume(m, state_of(m, eq), eq.friction, at)
     jac = np.zeros((3, 2))
-    for j in (0, 1):
+    slack = [isinstance(st, FrictionState) and problem.mode == "tension" and bool(st.slack[j])
+             for j in (0, 1)]
+    moves: dict[int, FloatArray] = {}
+    for j in sorted((0, 1), key=lambda i: slack[i]):  # a taut cable's column first
         du = np.zeros(2)
         du[j] = 1.0
         cmd = Command(du, np.zeros(2), 0.0)
-        if isinstance(st, FrictionState) and problem.mode == "tension" and st.slack[j]:
+        if slack[j]:
+            assert isinstance(st, FrictionState)
             moved = None
             if from_rest:
                 rest = rest_pose(control, m, at)
                 if isinstance(rest, State):
                     moved = beyond(st.ev.rho)[j] - beyond(rest.ev.rho)[j]
+            elif 1 - j in moves:
+                # in a continuation the other cable drives the stack: the slack cable,
+                # pulled with it, slides the way that motion draws it
+                moved = beyond(st.ev.drho * moves[1 - j])[j]
             dalpha = _loading_tangent(control, st, j, cmd, moved)
         else:
             dalpha = control.tangent(m, st, cmd, at)
+        moves[j] = dalpha
         jac[:, j] = st.ev.jac @ dalpha
     return jac
 
@@ -309,11 +329,20 @@ def to_box(u: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
     return np.asarray(np.minimum(np.maximum(u, lo), hi))
 
 
-def solve_commands(problem: Problem, forward: FromRest | FromState, target: Target,
+class ForwardMap(Protocol):
+    """A command -> equilibrium map a fit runs on (:class:`FromRest`, :class:`FromState`)."""
+
+    def __call__(self, u: FloatArray) -> Outcome: ...
+
+    def anchored(self, eq: Equilibrium, u: FloatArray) -> ForwardMap: ...
+
+
+def solve_commands(problem: Problem, forward: ForwardMap, target: Target,
                    u0: FloatArray, lo: Sequence[float], hi: Sequence[float],
                    goal: float | None = None, first: Outcome | None = None,
                    iterations: int = MAX_ITERATIONS,
-                   evaluations: int = MAX_EVALUATIONS) -> Fit:
+                   evaluations: int = MAX_EVALUATIONS,
+                   max_step: float = math.inf) -> Fit:
     """Levenberg-Marquardt on r(u) = p(forward(u)) - target within lo <= u <= hi.
 
     Starts with pure Gauss-Newton steps (Newton where the residual is square);
@@ -323,6 +352,10 @@ def solve_commands(problem: Problem, forward: FromRest | FromState, target: Targ
     ``iterations`` (or ``evaluations`` of the forward map). ``first`` is the
     forward outcome at u0 when known. A map that continues from its last
     equilibrium (:class:`FromState`) is re-anchored at every accepted step.
+    ``max_step`` bounds every step (largest command change): the damping is raised
+    until the step fits, before the forward map is asked (a trust region where the
+    tip's response to the two commands is nearly one-dimensional and a pure
+    Gauss-Newton step along the weak direction would be far too long).
     """
     m = problem.m
     lo_a, hi_a = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
@@ -356,11 +389,11 @@ def solve_commands(problem: Problem, forward: FromRest | FromState, target: Targ
         for _trial in range(MAX_TRIALS):
             if evals >= evaluations:
                 break
-            try:
-                step = np.linalg.lstsq(JTJ + damping * np.diag(d), -g, rcond=None)[0]
-            except np.linalg.LinAlgError:
-                break
-            if not np.all(np.isfinite(step)):
+            step = _damped(JTJ, d, g, damping)
+            while step is not None and float(np.abs(step).max()) > max_step:
+                damping = max(1e-6, 4.0 * damping)
+                step = _damped(JTJ, d, g, damping)
+            if step is None:
                 break
             trial = to_box(base + step, lo_a, hi_a)
             if float(np.abs(trial - u).max()) <= STEP_RTOL * scale:
@@ -381,3 +414,12 @@ def solve_commands(problem: Problem, forward: FromRest | FromState, target: Targ
         if not accepted:
             break
     return Fit(u, eq, r, err, evals, events, "" if err <= goal else refused)
+
+
+def _damped(JTJ: FloatArray, d: FloatArray, g: FloatArray, damping: float) -> FloatArray | None:
+    """The Levenberg-Marquardt step for ``damping`` (None: not finite)."""
+    try:
+        step = np.linalg.lstsq(JTJ + damping * np.diag(d), -g, rcond=None)[0]
+    except np.linalg.LinAlgError:
+        return None
+    return np.asarray(step) if np.all(np.isfinite(step)) else None
