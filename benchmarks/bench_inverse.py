@@ -7,6 +7,10 @@ Reported: seconds per target and the landing error |p(u) - target| of each
 answer re-checked with ``statics.equilibrium``; for follow, seconds per path point
 against one forward ``statics.trajectory`` over the commands it found.
 
+With eyelet friction (mu = 0.1, the 3-segment head of the friction tests): reach
+per target against the same least_squares on the from-rest loading map with
+friction (finite differences), both re-checked from rest.
+
     python benchmarks/bench_inverse.py
 """
 
@@ -18,10 +22,13 @@ import numpy as np
 from scipy import optimize
 
 from tenstack import statics
+from tenstack.design.synthesis import stack_for
+from tenstack.model.cables import Cables
 from tenstack.model.segment import Segment
 from tenstack.model.stack import Stack
 from tenstack.statics.follow import follow_path
 from tenstack.statics.reach import reach
+from tenstack.statics.reach_friction import reach_with_friction
 from tenstack.statics.reach_grid import reach_grid
 
 STACK = Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3)
@@ -77,5 +84,35 @@ def main() -> None:
           f"{t_t / len(path) * 1e3:.1f} ms per point; ratio {t_f / t_t:.1f}")
 
 
+def friction() -> None:
+    stack, cables = stack_for((6.0, 2.0, 5.0, 1.5, 0.9, 0.4, 0.4, 3)), Cables(0.1)
+
+    def tip(u: np.ndarray) -> np.ndarray:
+        eq = statics.equilibrium(stack, tensions=u, cables=cables)
+        return np.asarray(eq.tip[:2]) if eq.success else np.full(2, 1e3)
+
+    targets = [tip(np.array(u)) for u in ((0.8, 0.0), (1.5, 0.4), (2.0, 1.9))]
+    grid = reach_grid(stack, "tension", points=12)
+    ours, base, err_ours, err_base = [], [], [], []
+    for p in targets:
+        t = time.perf_counter()
+        res = reach_with_friction(stack, p, cables, grid=grid)
+        ours.append(time.perf_counter() - t)
+        assert res.best is not None
+        err_ours.append(float(np.linalg.norm(tip(np.array(res.best.commands)) - p)))
+        t = time.perf_counter()
+        ls = optimize.least_squares(lambda u, p=p: tip(u) - p, np.ones(2),
+                                    bounds=(0.0, float(grid.hi[0])), xtol=1e-15, ftol=1e-15,
+                                    gtol=1e-15)
+        base.append(time.perf_counter() - t)
+        err_base.append(float(np.linalg.norm(tip(ls.x) - p)))
+    print(f"friction reach per target: {np.mean(ours):.2f} s, landing error max "
+          f"{max(err_ours):.1e}")
+    print(f"friction least_squares per target: {np.mean(base):.2f} s, landing error max "
+          f"{max(err_base):.1e}")
+    print(f"ratio (least_squares / reach, friction): {np.mean(base) / np.mean(ours):.2f}")
+
+
 if __name__ == "__main__":
     main()
+    friction()

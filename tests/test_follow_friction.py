@@ -79,3 +79,30 @@ def test_cli_follow_with_friction_writes_eyelet_columns(followed, tmp_path, monk
     row = lines[2].split(",")
     assert row[head.index("eyelets_left")] == "slip-in|slip-in|slip-in"
     assert math.isfinite(float(row[head.index("piece_tension_left_A")]))
+
+
+def test_path_followed_back_shows_the_capstan_hysteresis():
+    """One segment, the loading curve of the left cable out and back: on the way back
+    the left cable pays out (its eyelet slips out) and the commands differ from the way
+    out at the same points; each cable's actuator tension is its first piece's times the
+    capstan factor e^(+mu phi) slipping in, e^(-mu phi) slipping out."""
+    one = Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 1)
+    drawn = trajectory(one, np.linspace([0.3, 0.0], [1.2, 0.0], 4), cables=CABLES)
+    out_path = drawn.tips[:, :2]
+    res = follow_path(one, np.vstack([out_path, out_path[-2::-1]]),
+                      grid=reach_grid(one, "tension", points=6), cables=CABLES)
+    assert res.max_distance <= 1e-6 and np.all(res.stable)
+    assert float(np.abs(np.diff(res.alphas, axis=0)).max()) < 0.2
+    for k in range(1, 3):  # path point k, out (row k) and back (row 6 - k)
+        a, b = res.friction[k], res.friction[6 - k]
+        assert a.states[0] == ("slip-in",) and b.states[0] == ("slip-out",)
+        # hysteresis: the same point needs other commands back (the right cable, slack
+        # on the way out, pulls against the paying-out left one)
+        assert float(np.abs(res.commands[6 - k] - res.commands[k]).max()) > 0.05
+        assert b.states[1] == ("slip-in",)
+        assert b.actuator[1] / b.pieces[1, 0] == pytest.approx(math.exp(MU * b.wrap[1, 0]),
+                                                               rel=1e-12)
+        assert a.actuator[0] / a.pieces[0, 0] == pytest.approx(math.exp(MU * a.wrap[0, 0]),
+                                                               rel=1e-12)
+        assert b.actuator[0] / b.pieces[0, 0] == pytest.approx(math.exp(-MU * b.wrap[0, 0]),
+                                                               rel=1e-12)
