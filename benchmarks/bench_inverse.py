@@ -103,7 +103,7 @@ def friction() -> None:
         t = time.perf_counter()
         ls = optimize.least_squares(lambda u, p=p: tip(u) - p, np.ones(2),
                                     bounds=(0.0, float(grid.hi[0])), xtol=1e-15, ftol=1e-15,
-                                    gtol=1e-15)
+                                    gtol=1e-15, max_nfev=60)
         base.append(time.perf_counter() - t)
         err_base.append(float(np.linalg.norm(tip(ls.x) - p)))
     print(f"friction reach per target: {np.mean(ours):.2f} s, landing error max "
