@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from tenstack.cli.cables import EntryOpt, FrictionOpt, cables_of
+from tenstack.cli.cables import EntryOpt, FrictionOpt, cables_of, eyelet_cells, eyelet_header
 from tenstack.cli.common import (
     Segments,
     SpringFlags,
@@ -65,30 +65,10 @@ def _fmt(v: float | None) -> str:
     return "-" if v is None else (f"{v:.10g}" if math.isfinite(v) else str(v))
 
 
-def _frictionless_follow(design: Design) -> None:
-    """Refuse eyelet friction in follow (:func:`~tenstack.statics.follow.follow_path`)."""
-    if not cables_of(design, None, None).frictionless:
-        raise typer.BadParameter(
-            "stack follow does not model eyelet friction: a followed path is one drive whose "
-            "eyelets stick, slip and reverse with its history, and its continuation fits use "
-            "the frictionless Jacobian; give a design whose [cables] friction is 0")
-
-
-def _reach_cables(design: Design, friction: str | None, entry: str | None, mode: str,
-                  theta: float | None) -> Cables | None:
-    """The cables of a reach (None: frictionless); friction in tension control, (x, y)."""
+def _reach_cables(design: Design, friction: str | None, entry: str | None) -> Cables | None:
+    """The cables of a reach or a follow (None: frictionless)."""
     cables = cables_of(design, friction, entry)
-    if cables.frictionless:
-        return None
-    if mode != "tension":
-        raise typer.BadParameter("stack reach with eyelet friction works in tension control "
-                                 "only (its secant fit is not verified for length control, "
-                                 "where a slack cable's command moves nothing)")
-    if theta is not None:
-        raise typer.BadParameter("stack reach with eyelet friction takes no --theta: a secant "
-                                 "fit of the kinked friction map cannot certify the "
-                                 "least-squares point of three conditions on two tensions")
-    return cables
+    return None if cables.frictionless else cables
 
 
 def _checked_grid(points: int) -> int:
@@ -122,9 +102,15 @@ def reach_cmd(
     """The cable commands (tensions, or lengths with --mode length) that put the tip at
     a target, the pose reached from rest exactly as `stack equilibrium` reaches it.
 
-    With eyelet friction (--friction, or the design's [cables]): tension control and
-    (x, y) targets only, the tensions found by a secant (Broyden) fit on the from-rest
-    loading map with friction, seeded by the frictionless answer.
+    With --theta the tip angle is a third condition on two commands: the answer is
+    the least-squares point (theta weighed by the stack's home height), which reaches
+    the target only where the stack can take that pose.
+
+    With eyelet friction (--friction, or the design's [cables]): Newton on the
+    from-rest loading map with friction (the Jacobian with the final eyelet states
+    held), seeded by the frictionless answers. In length control from rest a second
+    cable cannot go taut under friction, so only targets on the curve of one taut
+    cable are reached (the other, slack, commanded at its longest length).
 
     Several commands can reach one target (a cable slack, or both pulling): the
     default answer is the stable, feasible one with the smallest largest tension
@@ -139,14 +125,14 @@ def reach_cmd(
     check_numbers("--max-tension", max_tension)
     stack = stack_of(design_, springs_, segments)
     point = (*target, theta) if theta is not None else target
-    cables = _reach_cables(design_, friction, entry, md, theta)
+    cables = _reach_cables(design_, friction, entry)
     if cables is None:
         res = reach_mod.reach(stack, point, md, tip_force, tip_moment,
                               points=_checked_grid(grid), max_tension=max_tension)
     else:
         res = friction_mod.reach_with_friction(stack, point, cables, tip_force, tip_moment,
                                                points=_checked_grid(grid),
-                                               max_tension=max_tension)
+                                               max_tension=max_tension, mode=md)
     units = design_units(design_)
     if json:
         emit_json(res.to_dict(every=all_) | {"units": units.to_dict(), "friction": (
@@ -202,13 +188,18 @@ def _follow_csv(stack: Any, res: Any, units: Units) -> str:
               units.label(f"command_{word}_right", kind), *[f"alpha_{n}" for n in names],
               L("x"), L("y"), "theta", F("tension_left"), F("tension_right"), L("distance"),
               "on_path", "stable", "feasible"]
-    rows = []
+    if res.friction:  # the eyelets' states, piece tensions and the events on the way
+        header += [*eyelet_header(stack), "eyelet_events"]
+    rows: list[list[object]] = []
     for k in range(len(res.path)):
         rows.append([k, float(res.path[k, 0]), float(res.path[k, 1]),
                      *map(float, res.commands[k]), *map(float, res.alphas[k]),
                      *map(float, res.tips[k]), *map(float, res.tensions[k]),
                      float(res.distance[k]), bool(res.on_path[k]), bool(res.stable[k]),
                      bool(res.feasible[k])])
+        if res.friction:
+            rows[-1] += [*eyelet_cells(stack, res.friction[k]), "; ".join(
+                f"{e.cable} {e.where} {e.before}->{e.after}" for e in res.eyelet_events[k])]
     return _csv(header, rows)
 
 
@@ -225,10 +216,17 @@ def follow_cmd(
     grid: GridOpt = 16,
     max_tension: MaxTensionOpt = None,
     out: OutOpt = Path("follow"),
+    friction: FrictionOpt = None,
+    entry: EntryOpt = None,
     json: JsonFlag = False,
     *, design_: Design, springs_: SpringFlags,
 ) -> None:
     """The command trajectory that keeps the tip on a path, by continuation (no jumps).
+
+    With eyelet friction (--friction, or the design's [cables]) the path is one drive
+    through the eyelets: each step continues the last row's stick and slip; the CSV
+    adds every row's eyelet states, piece tensions and the stick/slip changes on the
+    way to it.
 
     The first point is reached from rest as `stack reach` reaches it; each next one
     from the equilibrium before it. Where the path leaves the reachable set, or staying
@@ -241,11 +239,12 @@ def follow_cmd(
     check_numbers("--tip-moment", tip_moment)
     check_numbers("--max-tension", max_tension)
     stack = stack_of(design_, springs_, segments)
-    _frictionless_follow(design_)
+    cables = _reach_cables(design_, friction, entry)
     points = _read_path(path)
     seeds = grid_mod.reach_grid(stack, md, tip_force, tip_moment, _checked_grid(grid),
                                 max_tension)
-    res = follow_mod.follow_path(stack, points, md, tip_force, tip_moment, grid=seeds)
+    res = follow_mod.follow_path(stack, points, md, tip_force, tip_moment, grid=seeds,
+                                 cables=cables)
     from tenstack.plotting import mpl
     from tenstack.plotting.inverse import follow_figure
 
@@ -258,7 +257,8 @@ def follow_cmd(
         "mode": res.mode, "points": len(res.path), "success": res.success,
         "on_path": int(res.on_path.sum()), "max_distance": res.max_distance,
         "tolerance": res.tolerance, "events": [e.to_dict() for e in res.events],
-        "units": units.to_dict(), "files": written}
+        "units": units.to_dict(), "friction": (cables or Cables()).to_table(),
+        "files": written}
     if json:
         emit_json(summary)
         return

@@ -30,6 +30,8 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from functools import cached_property
+from typing import Protocol
 
 import numpy as np
 
@@ -39,6 +41,8 @@ from tenstack.statics.command import Command
 from tenstack.statics.continuation import Tracker
 from tenstack.statics.control import ControlMode, Mode, control_mode
 from tenstack.statics.equilibria import equilibrium, finish, state_of
+from tenstack.statics.friction import friction_mode
+from tenstack.statics.friction_jacobian import friction_jacobian
 from tenstack.statics.model import FloatArray, StackModel, model
 from tenstack.statics.results import ContactEvent, Equilibrium
 
@@ -70,10 +74,10 @@ class Problem:
 
     ``cables`` with eyelet friction: :class:`FromRest` then gives the equilibrium
     of the loading path from rest (:func:`~tenstack.statics.equilibrium` with
-    ``cables``), a map that kinks where an eyelet sticks or slips; the exact
-    Jacobian (:func:`tip_jacobian`) and :class:`FromState` are the frictionless
-    model's only, so a fit with friction is a secant one
-    (:mod:`~tenstack.statics.reach_friction`).
+    ``cables``), a map that kinks where an eyelet sticks or slips, and
+    :class:`FromState` continues the friction state (the eyelets' stick and slip
+    carried from the last equilibrium); :func:`tip_jacobian` is then the tangent
+    with the final eyelet states held (:func:`friction_jacobian`).
     """
 
     stack: Stack
@@ -89,6 +93,17 @@ class Problem:
     @property
     def m(self) -> StackModel:
         return model(self.stack)
+
+    @property
+    def friction(self) -> bool:
+        """Whether the eyelets have friction (``cables`` with some mu > 0)."""
+        return self.cables is not None and not self.cables.frictionless
+
+    @cached_property
+    def driven(self) -> ControlMode:
+        """The control mode with the eyelet friction of ``cables`` (``control`` itself
+        without friction); made once per problem (it compiles the eyelets)."""
+        return friction_mode(self.control, self.stack, self.cables)
 
     def command(self, u: FloatArray) -> Command:
         return Command(np.array(u, dtype=float), np.array(self.tip_force, dtype=float),
@@ -128,22 +143,37 @@ class FromState:
 
     def __call__(self, u: FloatArray) -> Outcome:
         p, m = self.problem, self.problem.m
-        tracker = Tracker(m, p.control)
-        u1 = p.command(u)
-        res = tracker.follow(state_of(m, self.start), p.command(self.u0), u1, stop_at_snap=True)
+        control = p.driven
+        tracker = Tracker(m, control)
+        u0, u1 = p.command(self.u0), p.command(u)
+        st = state_of(m, self.start)
+        if p.friction:
+            try:  # the eyelet states, references and history of the last equilibrium
+                st = control.resume(m, st, self.start.friction, u0)
+            except ValueError as exc:
+                return Outcome(None, (), str(exc))
+        res = tracker.follow(st, u0, u1, stop_at_snap=True)
         if res.failure is not None:
             return Outcome(None, (), res.failure.message)
         if res.s_stop is not None or tracker.snaps:
             return Outcome(None, (), "stability is lost on the way (a snap-through)")
-        return Outcome(finish(p.control, m, res.state, u1), tuple(tracker.events))
+        return Outcome(finish(control, m, res.state, u1), tuple(tracker.events))
 
     def anchored(self, eq: Equilibrium, u: FloatArray) -> FromState:
         """The map continued from an accepted equilibrium ``eq`` of command ``u``: each
-        step of a fit is a short continuation from the last (warm, and no jump)."""
+        step of a fit is a short continuation from the last (warm, and no jump).
+
+        With eyelet friction the map stays anchored at ``start``: the equilibrium a
+        command leads to depends on the path (the eyelets' history), and the fit's
+        answer must be the one the straight drive from ``u0`` gives, not that of
+        the zigzag of its iterates."""
+        if self.problem.friction:
+            return self
         return FromState(self.problem, eq, u)
 
 
-def tip_jacobian(problem: Problem, eq: Equilibrium, u: FloatArray) -> FloatArray:
+def tip_jacobian(problem: Problem, eq: Equilibrium, u: FloatArray,
+                 from_rest: bool = False) -> FloatArray:
     """d(x, y, theta)/du (3, 2) at equilibrium ``eq`` of command ``u`` (implicit function
     theorem: the control mode's tangent for a unit change of each cable).
 
@@ -153,6 +183,8 @@ def tip_jacobian(problem: Problem, eq: Equilibrium, u: FloatArray) -> FloatArray
     reached with both taut, and a slack cable's command (moving nothing) must
     first come down to its length (:func:`solve_commands` steps from there).
     """
+    if problem.friction and eq.friction is not None:
+        return friction_jacobian(problem, eq, u, from_rest)
     m, control = problem.m, problem.control
     st = state_of(m, eq)
     at = np.array(u, dtype=float)
@@ -214,11 +246,20 @@ def to_box(u: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
     return np.asarray(np.minimum(np.maximum(u, lo), hi))
 
 
-def solve_commands(problem: Problem, forward: FromRest | FromState, target: Target,
+class ForwardMap(Protocol):
+    """A command -> equilibrium map a fit runs on (:class:`FromRest`, :class:`FromState`)."""
+
+    def __call__(self, u: FloatArray) -> Outcome: ...
+
+    def anchored(self, eq: Equilibrium, u: FloatArray) -> ForwardMap: ...
+
+
+def solve_commands(problem: Problem, forward: ForwardMap, target: Target,
                    u0: FloatArray, lo: Sequence[float], hi: Sequence[float],
                    goal: float | None = None, first: Outcome | None = None,
                    iterations: int = MAX_ITERATIONS,
-                   evaluations: int = MAX_EVALUATIONS) -> Fit:
+                   evaluations: int = MAX_EVALUATIONS,
+                   max_step: float = math.inf) -> Fit:
     """Levenberg-Marquardt on r(u) = p(forward(u)) - target within lo <= u <= hi.
 
     Starts with pure Gauss-Newton steps (Newton where the residual is square);
@@ -228,6 +269,10 @@ def solve_commands(problem: Problem, forward: FromRest | FromState, target: Targ
     ``iterations`` (or ``evaluations`` of the forward map). ``first`` is the
     forward outcome at u0 when known. A map that continues from its last
     equilibrium (:class:`FromState`) is re-anchored at every accepted step.
+    ``max_step`` bounds every step (largest command change): the damping is raised
+    until the step fits, before the forward map is asked (a trust region where the
+    tip's response to the two commands is nearly one-dimensional and a pure
+    Gauss-Newton step along the weak direction would be far too long).
     """
     m = problem.m
     lo_a, hi_a = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
@@ -247,9 +292,9 @@ def solve_commands(problem: Problem, forward: FromRest | FromState, target: Targ
     for _ in range(iterations):
         if err <= goal:
             break
-        J = target.rows(tip_jacobian(problem, eq, u))
+        J = target.rows(tip_jacobian(problem, eq, u, isinstance(forward, FromRest)))
         base = u.copy()
-        if problem.mode == "length":
+        if problem.mode == "length" and not problem.friction:
             # a slack cable is moved from just taut (its Jacobian column's point)
             slack = np.array([j not in eq.active for j in (0, 1)])
             base = np.where(slack, np.minimum(base, eq.lengths), base)
@@ -261,11 +306,11 @@ def solve_commands(problem: Problem, forward: FromRest | FromState, target: Targ
         for _trial in range(MAX_TRIALS):
             if evals >= evaluations:
                 break
-            try:
-                step = np.linalg.lstsq(JTJ + damping * np.diag(d), -g, rcond=None)[0]
-            except np.linalg.LinAlgError:
-                break
-            if not np.all(np.isfinite(step)):
+            step = _damped(JTJ, d, g, damping)
+            while step is not None and float(np.abs(step).max()) > max_step:
+                damping = max(1e-6, 4.0 * damping)
+                step = _damped(JTJ, d, g, damping)
+            if step is None:
                 break
             trial = to_box(base + step, lo_a, hi_a)
             if float(np.abs(trial - u).max()) <= STEP_RTOL * scale:
@@ -286,3 +331,12 @@ def solve_commands(problem: Problem, forward: FromRest | FromState, target: Targ
         if not accepted:
             break
     return Fit(u, eq, r, err, evals, events, "" if err <= goal else refused)
+
+
+def _damped(JTJ: FloatArray, d: FloatArray, g: FloatArray, damping: float) -> FloatArray | None:
+    """The Levenberg-Marquardt step for ``damping`` (None: not finite)."""
+    try:
+        step = np.linalg.lstsq(JTJ + damping * np.diag(d), -g, rcond=None)[0]
+    except np.linalg.LinAlgError:
+        return None
+    return np.asarray(step) if np.all(np.isfinite(step)) else None
