@@ -4,8 +4,11 @@
 #
 #     tools/mutation.sh            # mutmut 3 over [tool.mutmut] only_mutate
 #     tools/mutation.sh --max-children 1 'tenstack.analysis.energy*'   # one module, one worker
-#     tools/mutation.sh statics    # statics/stability.py (a copy in .mutmut-statics)
+#     tools/mutation.sh statics    # the statics core (tools/mutation_config.py), in .mutmut-statics
+#     tools/mutation.sh optimize   # design/optimize.py, in .mutmut-optimize
+#     tools/mutation.sh statics 'tenstack.statics.loads*'   # one module of a group
 #     tools/mutation.sh results    # list the surviving mutants afterwards
+#     (cd .mutmut-statics && python -m mutmut results)   # ... of a group
 #
 # The modules and the tests that must kill their mutants are in pyproject.toml
 # ([tool.mutmut]); mutmut works in ./mutants (git-ignored) and can be resumed.
@@ -19,31 +22,25 @@ cd "$(dirname "$0")/.."
 export NUMBA_DISABLE_JIT=1
 # every surviving mutant reruns its tests: 12 hypothesis examples, not 60
 export HYPOTHESIS_PROFILE="${HYPOTHESIS_PROFILE:-mutation}"
-if [ "${1:-}" = "statics" ]; then
-  # statics/stability.py, in a copy with its own [tool.mutmut] and the JIT on:
-  # its tests need the compiled statics kernel, and mutating model/segment.py
-  # (as the default run does) breaks numba's compilation of the batch kernels
-  shift
-  rm -rf .mutmut-statics && mkdir .mutmut-statics
-  cp -r src tests pyproject.toml .mutmut-statics/
-  python - .mutmut-statics/pyproject.toml <<'PY'
-import sys
-path = sys.argv[1]
-text = open(path).read()
-start = text.index("[tool.mutmut]")
-end = text.find("\n[", start + 1)
-end = len(text) if end < 0 else end
-open(path, "w").write(text[:start] + """[tool.mutmut]
-source_paths = ["src"]
-only_mutate = ["src/tenstack/statics/stability.py"]
-pytest_add_cli_args_test_selection = ["tests/test_statics.py", "tests/test_audit_statics.py"]
-pytest_add_cli_args = ["-p", "no:cacheprovider", "-q", "-x"]
-timeout_multiplier = 5.0
-""" + text[end:])
-PY
-  cd .mutmut-statics
-  export NUMBA_DISABLE_JIT=0
-fi
+case "${1:-}" in
+  statics|optimize)
+    # a module group in a copy (.mutmut-NAME) with its own [tool.mutmut]; the
+    # copy keeps its mutants/ between runs (sources are synced with their
+    # times, so mutmut resumes; --fresh starts over)
+    group="$1"; shift
+    if [ "${1:-}" = "--fresh" ]; then shift; rm -rf ".mutmut-$group"; fi
+    mkdir -p ".mutmut-$group"
+    python tools/mutation_config.py "$group" ".mutmut-$group"
+    cd ".mutmut-$group"
+    # the statics tests need the compiled kernels (capstan, batch) with the JIT
+    # on; statics/model.py's own kernel runs as plain Python in the copy, so
+    # that mutmut mutates it (it leaves decorated functions alone)
+    export NUMBA_DISABLE_JIT=0
+    # mutmut forks a worker per mutant: GNU OpenMP (numba's default layer for the
+    # parallel batch kernels) aborts a forked child, the workqueue layer does not
+    export NUMBA_THREADING_LAYER=workqueue
+    ;;
+esac
 if [ "${1:-}" = "results" ]; then
   exec python -m mutmut results
 fi

@@ -1,0 +1,1 @@
+"""Tests that kill design/optimize.py mutants (tools/mutation.sh optimize)."""

@@ -1,0 +1,232 @@
+"""Tests that kill statics mutants the other tests let live (``tools/mutation.sh statics``).
+
+Each states a property of the statics core (statics/model.py, solvers.py,
+equilibria.py, loads.py) that a mutant breaks; finite differences and the
+segment model are the independent routes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from tenstack import statics
+from tenstack.analysis.energy import energy
+from tenstack.analysis.singularity import singularities
+from tenstack.kinematics.chain import cable_lengths, tip_pose
+from tenstack.model.segment import Segment, drho, rho
+from tenstack.model.springs import Springs
+from tenstack.model.stack import Stack
+from tenstack.statics.model import evaluate, model, piece, potential
+
+#: a segment whose two loops differ at every alpha != 0 (h1 != h3)
+SKEW = Segment(0.2, 0.5, 0.1, 0.8, 0.6)
+
+
+def _fd(f, x: float, h: float) -> tuple[float, float]:
+    """Central differences: (f', f'') at x."""
+    return (f(x + h) - f(x - h)) / (2 * h), (f(x + h) - 2 * f(x) + f(x - h)) / (h * h)
+
+
+@pytest.mark.parametrize("loop", [1, 2])
+@pytest.mark.parametrize("alpha", [-0.9, -0.2, 0.35, 1.1])
+def test_piece_is_rho_and_its_derivatives_of_its_own_loop(alpha, loop):
+    r, d1, d2 = piece(SKEW, alpha, loop, sum(SKEW.params))
+    assert r == pytest.approx(float(rho(*SKEW.params, alpha, loop)), rel=1e-14)
+    fd1, fd2 = _fd(lambda a: float(rho(*SKEW.params, a, loop)), alpha, 1e-4)
+    assert d1 == pytest.approx(fd1, rel=1e-7, abs=1e-9)
+    assert d2 == pytest.approx(fd2, rel=1e-6, abs=1e-7)
+
+
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_piece_at_a_zero_length_piece_is_one_sided_from_the_feasible_side(side):
+    """At alpha = +-alpha_contact (pi/6 here) a piece has zero length (loop 1 at
+    +, loop 2 at -); its derivatives are those of the side towards alpha = 0.
+    Scaled by 0.3 so that |V'| is not 1."""
+    seg = Segment(0.0, 0.3, 0.0, 0.3, 0.3)
+    loop = 1 if side > 0 else 2
+    a0 = side * math.pi / 6
+    r, d1, d2 = piece(seg, a0, loop, sum(seg.params))
+    assert r < 1e-15
+    # rho(a0 - side t) = g1 t + g2 t^2/2 + g3 t^3/6 (t >= 0, the feasible side) fitted
+    # through three points: rho' = -side g1, rho'' = g2
+    t = 1e-4 * np.arange(1, 4)
+    f = [float(rho(*seg.params, a0 - side * x, loop)) for x in t]
+    g1, g2, _g3 = np.linalg.solve(np.stack([t, t**2 / 2, t**3 / 6], axis=1), f)
+    assert d1 == pytest.approx(-side * g1, rel=1e-7)
+    assert d2 == pytest.approx(g2, rel=1e-6)
+    assert math.copysign(1.0, d1) == -side
+
+
+# ------------------------------------------------------------ the kernel
+
+#: three different segments, one linear spring pair and two tension-only ones
+#: (free length 0.9 x home: a bent segment's short loop goes slack)
+STACK = Stack((Segment(0.2, 0.9, 0.1, 1.0, 0.8), Segment(0.1, 0.6, 0.3, 0.8, 0.7),
+               Segment(0.2, 0.5, 0.1, 0.7, 0.6)),
+              (Springs(1.3, 0.7, 0.5), Springs(0.6, 1.8, 0.9, law="tension-only"),
+               Springs(2.0, 0.4, 0.9, law="tension-only")))
+LOAD = np.array([0.3, -0.5, 0.2])
+PIECES = np.array([[0.9, 0.5, 0.3], [0.2, 0.4, 0.1]])
+
+
+def _rho_of(stack: Stack, a: np.ndarray) -> np.ndarray:
+    """rho (2, n) from the segment model."""
+    return np.array([[float(rho(*s.params, a[i], j)) for i, s in enumerate(stack.segments)]
+                     for j in (1, 2)])
+
+
+def _rho(a: np.ndarray) -> np.ndarray:
+    return _rho_of(STACK, a)
+
+
+def _pi(a: np.ndarray, tau: np.ndarray) -> float:
+    """Pi from the public geometry and eq. (11), independently of the kernel."""
+    E = sum(float(energy(s, sp, x)) for s, sp, x in zip(STACK.segments, STACK.springs, a,
+                                                        strict=True))
+    work = float((tau * _rho(a)).sum()) if tau.ndim == 2 else float(tau @ cable_lengths(STACK, a))
+    x, y, th = tip_pose(STACK, a)
+    return E + work - LOAD[0] * x - LOAD[1] * y - LOAD[2] * th
+
+
+@pytest.mark.parametrize("tau", [np.array([0.7, 0.2]), PIECES], ids=["cables", "pieces"])
+@pytest.mark.parametrize("a", [[0.4, -0.5, 0.6], [-0.7, 0.45, -0.3]])
+def test_kernel_is_the_potential_of_the_geometry_at_every_order(a, tau):
+    a = np.array(a)
+    m = model(STACK)
+    assert (np.abs(a) < m.stops).all()                  # a pose the mechanism can take
+    r = _rho(a)
+    slack = (r <= m.l0) & m.tension_only
+    assert slack.any() and not slack.all()              # both branches of eq. (11)'s law
+    assert np.abs(r - m.l0).min() > 1e-3                # no kink within the differences
+    ev = evaluate(m, a, tau, LOAD)
+    np.testing.assert_allclose(ev.rho, r, rtol=1e-13)
+    np.testing.assert_allclose(ev.drho, [[float(drho(*s.params, a[i], j))
+                                          for i, s in enumerate(STACK.segments)] for j in (1, 2)],
+                               rtol=1e-12, atol=1e-14)
+    h = 1e-5
+    d2 = np.array([[(float(drho(*s.params, a[i] + h, j)) - float(drho(*s.params, a[i] - h, j)))
+                    / (2 * h) for i, s in enumerate(STACK.segments)] for j in (1, 2)])
+    np.testing.assert_allclose(ev.d2rho, d2, rtol=1e-7, atol=1e-8)
+    E = sum(float(energy(s, sp, x)) for s, sp, x in zip(STACK.segments, STACK.springs, a,
+                                                        strict=True))
+    assert ev.energy == pytest.approx(E, rel=1e-13)
+    np.testing.assert_allclose(ev.lengths, cable_lengths(STACK, a), rtol=1e-14)
+    np.testing.assert_allclose(ev.tip, tip_pose(STACK, a), rtol=1e-13, atol=1e-14)
+    assert ev.pi == pytest.approx(_pi(a, tau), rel=1e-13)
+    eye = np.eye(3)
+    jac = np.stack([(tip_pose(STACK, a + h * e) - tip_pose(STACK, a - h * e)) / (2 * h)
+                    for e in eye], axis=1)
+    np.testing.assert_allclose(ev.jac, jac, rtol=1e-7, atol=1e-8)
+    grad = np.array([(_pi(a + h * e, tau) - _pi(a - h * e, tau)) / (2 * h) for e in eye])
+    np.testing.assert_allclose(ev.grad, grad, rtol=1e-7, atol=1e-8)
+    # Hess: differences of the gradient just checked against the geometry's Pi
+    hess = np.array([(evaluate(m, a + h * e, tau, LOAD).grad
+                      - evaluate(m, a - h * e, tau, LOAD).grad) / (2 * h) for e in eye])
+    np.testing.assert_allclose(ev.hess, hess, rtol=1e-7, atol=1e-8)
+    # the public route: potential() takes the same tensions, (2,) or (2, n)
+    pi, g, H = potential(STACK, a, tau, LOAD[:2], LOAD[2])
+    assert pi == ev.pi
+    np.testing.assert_array_equal(g, ev.grad)
+    np.testing.assert_array_equal(H, ev.hess)
+
+
+# ------------------------------------------------------------ equilibria
+
+#: a design with a stop at |alpha| = 0.99 and equilibria on both sides of its
+#: singular angle (tests/test_statics.py's SNAPPY)
+SNAPPY = Stack.regular(Segment(0.6, 0.25, 0.7, 1.0, 0.5), 2, Springs(free_length_ratio=0.65))
+
+
+@pytest.fixture(scope="module")
+def symmetric():
+    return statics.equilibria(SNAPPY, tensions=(0.4, 0.4), starts=64)
+
+
+def test_every_equilibrium_found_is_one_with_its_true_pose_values(symmetric):
+    m = model(SNAPPY)
+    assert len(symmetric) == len(symmetric.equilibria) >= 5
+    assert list(symmetric[1:3]) == list(symmetric.equilibria[1:3])
+    a_sing = np.array([singularities(s).alpha_sing for s in SNAPPY.segments])
+    for eq in symmetric:
+        a = eq.alphas
+        assert eq.success and eq.feasible and statics.kkt_residual(SNAPPY, eq) <= 1e-9
+        np.testing.assert_allclose(eq.tip, tip_pose(SNAPPY, a), atol=1e-13)
+        np.testing.assert_allclose(eq.lengths, cable_lengths(SNAPPY, a), rtol=1e-13)
+        assert eq.potential == pytest.approx(statics.potential(SNAPPY, a, (0.4, 0.4))[0],
+                                             rel=1e-13)
+        assert eq.beyond_singularity == tuple(bool(v) for v in np.abs(a) > a_sing)
+        r = _rho_of(SNAPPY, a)
+        assert eq.short_springs == tuple(tuple(bool(v) for v in row) for row in r < m.l0)
+        assert eq.tip_force == (0.0, 0.0) and eq.tip_moment == 0.0
+        assert eq.reason == ("stable equilibrium" if eq.stable else "equilibrium (unstable)")
+        if not eq.contacts:   # away from contact: stable iff Hess Pi is positive definite
+            assert eq.stable == bool(np.linalg.eigvalsh(
+                statics.potential(SNAPPY, a, (0.4, 0.4))[2])[0] > 0)
+    assert any(any(e.beyond_singularity) for e in symmetric)
+    assert any(any(any(row) for row in e.short_springs) for e in symmetric)
+
+
+def test_equilibria_of_a_symmetric_command_come_in_mirror_pairs_sorted(symmetric):
+    assert symmetric.mirrored
+    poses = [e.alphas for e in symmetric]
+    for i, a in enumerate(poses):
+        assert any(np.abs(b + a).max() < 1e-9 for b in poses)
+        assert all(np.abs(b - a).max() > 1e-7 for b in poses[:i])   # no repeats
+    # feasible first, then stable first, then by potential (to rounding: a mirror pair ties)
+    for e, f in zip(symmetric, symmetric[1:], strict=False):
+        assert (not e.feasible, not e.stable) <= (not f.feasible, not f.stable)
+        if (e.feasible, e.stable) == (f.feasible, f.stable):
+            assert e.potential <= f.potential + 1e-12
+    assert any(e.stable for e in symmetric) and not all(e.stable for e in symmetric)
+    tracked = statics.equilibrium(SNAPPY, tensions=(0.4, 0.4))
+    assert any(np.abs(a - tracked.alphas).max() < 1e-9 for a in poses)
+    assert not symmetric.budget_reached
+    assert symmetric.starts == 64 and 0 < symmetric.last_new <= 0.75 * 64
+    assert symmetric.reason == f"64 starts; the last new equilibrium at start {symmetric.last_new}"
+
+
+def test_equilibria_of_an_asymmetric_command_report_a_late_find():
+    es = statics.equilibria(SNAPPY, tensions=(0.5, 0.1), starts=64)
+    assert not es.mirrored and es.budget_reached and es.last_new > 48
+    assert es.reason == (f"budget reached: 64 starts, new equilibria still found at start "
+                         f"{es.last_new} (more may exist; raise starts)")
+    assert all(statics.kkt_residual(SNAPPY, e) <= 1e-9 for e in es)
+
+
+
+def test_a_bound_keeps_every_equilibrium_inside_it(symmetric):
+    inner = statics.equilibria(SNAPPY, tensions=(0.4, 0.4), starts=64, bound=0.9)
+    assert len(inner) >= 1 and all(np.abs(e.alphas).max() <= 0.9 for e in inner)
+    # and loses none inside it
+    assert len(inner) == sum(np.abs(e.alphas).max() <= 0.9 for e in symmetric)
+
+
+@pytest.mark.parametrize("starts", [0, 2.5, True])
+def test_equilibria_refuse_a_start_count_that_is_not_a_whole_number(starts):
+    with pytest.raises(ValueError, match=r"^starts must be a whole number >= 1, got "):
+        statics.equilibria(SNAPPY, tensions=(0.4, 0.4), starts=starts)
+
+
+@pytest.mark.parametrize("bound", [0.0, math.pi + 1e-9, math.nan])
+def test_equilibria_refuse_a_bound_outside_the_joint_range(bound):
+    with pytest.raises(ValueError, match=r"^bound must lie in \(0, pi\], got "):
+        statics.equilibria(SNAPPY, tensions=(0.4, 0.4), bound=bound)
+    statics.equilibria(SNAPPY, tensions=(0.4, 0.4), bound=math.pi, starts=1)
+
+
+def test_a_failed_equilibrium_reports_no_pose_values():
+    eq = statics.equilibrium(Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3),
+                             lengths=(1.5, 1.5), tip_force=(0.1, -0.2), tip_moment=0.3)
+    assert not eq.success and not eq.stable and eq.failure is not None
+    assert eq.reason == eq.failure.message
+    for v in (eq.lengths, eq.tip, [eq.energy, eq.potential]):
+        assert np.isnan(v).all()
+    assert eq.tip_force == (0.1, -0.2) and eq.tip_moment == 0.3
+    np.testing.assert_array_equal(eq.commanded, (1.5, 1.5))
+    comp = statics.compliance(Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3), eq)
+    assert not comp.success and comp.reason == "no equilibrium" and comp.rank == 0
+    assert np.isnan(comp.compliance).all() and np.isnan(comp.stiffness).all()
+    assert comp.compliance.shape == comp.stiffness.shape == (3, 3)
