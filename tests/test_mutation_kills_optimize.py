@@ -1,1 +1,108 @@
-"""Tests that kill design/optimize.py mutants (tools/mutation.sh optimize)."""
+"""Tests that kill design/optimize.py mutants the other tests let live
+(``tools/mutation.sh optimize``): what a search reports besides its optimum."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tenstack.batch.alpha_sing import alpha_sing
+from tenstack.batch.total_energy import total_energy_for
+from tenstack.design.backends import LocalBackend
+from tenstack.design.chunks import chunk
+from tenstack.design.optimize import _non_dominated, grid_search
+from tenstack.design.space import Axis, DesignSpace
+from tenstack.model.springs import Springs
+
+PARAMS = ("h1", "h2", "h3", "l1", "l2")
+SPACE = DesignSpace((Axis("h1", 0, 1, 4), Axis("h2", 0.2, 2, 5), Axis.fixed("l1", 1.0),
+                     Axis("lambda", 0.2, 1, 4)), ("h3=h1", "l2=lambda*l1"))
+
+
+class Reversed(LocalBackend):
+    """Runs the tasks last first, on one numba thread each, and counts them."""
+
+    threads_per_task = 1
+
+    def __init__(self) -> None:
+        self.tasks = 0
+
+    def map_unordered(self, fn, args, keys):
+        for k, a in reversed(list(zip(keys, args, strict=True))):
+            self.tasks += 1
+            yield k, fn(*a)
+
+
+def _everything(space: DesignSpace) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    c = chunk(space, space.size, 0)
+    return {**c.axes, **c.params}, alpha_sing(*c.design_arrays)
+
+
+@pytest.fixture(scope="module")
+def front():
+    seen: list[tuple[int, int]] = []
+    springs = Springs(2.0, 0.5, 0.6)
+    r = grid_search(SPACE, "pareto", springs=springs, chunk_size=7,
+                    progress=lambda d, t: seen.append((d, t)))
+    return r, seen, springs
+
+
+def test_pareto_front_reports_its_points_ranges_and_top(front):
+    r, _seen, springs = front
+    rows, a = _everything(SPACE)
+    assert r.success and r.reason == "" and r.objective == "pareto"
+    assert r.evaluated == SPACE.size and r.tolerance == 0.0
+    n = r.optimal_count
+    assert n == len(r.optimal["alpha_sing"]) > 2 and not r.optimal_truncated
+    # E_t of the front is that of the springs given (not the default ones)
+    et = total_energy_for(tuple(r.optimal[p] for p in PARAMS), r.optimal["alpha_sing"],
+                          springs)
+    np.testing.assert_allclose(r.optimal["total_energy"], et, rtol=1e-12)
+    assert r.ranges == {k: (float(v.min()), float(v.max())) for k, v in r.optimal.items()}
+    # the representative is the front's end of largest alpha_sing
+    assert r.best_value == float(r.optimal["alpha_sing"].max()) == r.best["alpha_sing"]
+    assert r.best == {k: float(v[-1]) for k, v in r.optimal.items()}
+    assert r.best["alpha_sing"] == pytest.approx(float(a.max()), abs=1e-9)
+
+
+def test_pareto_progress_counts_every_design(front):
+    _r, seen, _springs = front
+    assert seen[0] == (0, SPACE.size) and seen[-1] == (SPACE.size, SPACE.size)
+    assert [d for d, _t in seen[1:]] == sorted({min(k * 7, SPACE.size)
+                                                for k in range(1, SPACE.size // 7 + 2)})
+
+
+def test_pareto_front_cut_to_keep_says_so(front):
+    r, _seen, springs = front
+    n = r.optimal_count
+    cut = grid_search(SPACE, "pareto", springs=springs, chunk_size=7, keep=n - 1)
+    assert cut.optimal_truncated and cut.optimal_count == n
+    assert len(cut.optimal["alpha_sing"]) == n - 1
+    full = grid_search(SPACE, "pareto", springs=springs, chunk_size=7, keep=n)
+    assert not full.optimal_truncated and len(full.optimal["alpha_sing"]) == n
+
+
+def test_pareto_of_a_space_singular_at_home_fails_with_a_reason():
+    space = DesignSpace((Axis.fixed("h1", 0.0), Axis.fixed("h2", 0.0), Axis.fixed("l1", 1.0),
+                         Axis("lambda", 0.2, 1, 3)), ("h3=h1", "l2=lambda*l1"))
+    r = grid_search(space, "pareto")
+    assert not r.success and r.reason == "no design with alpha_sing > 0 in the space"
+    assert np.isnan(r.best_value) and r.best == {} and r.ranges == {} and r.optimal_count == 0
+
+
+@pytest.mark.parametrize("objective", ["pareto", "alpha_sing"])
+def test_a_backend_scores_every_chunk_and_changes_nothing(objective):
+    here = grid_search(SPACE, objective, chunk_size=7)
+    backend = Reversed()
+    there = grid_search(SPACE, objective, chunk_size=7, backend=backend)
+    assert backend.tasks == -(-SPACE.size // 7)
+    assert there.best == here.best and there.ranges == here.ranges
+    for k, v in here.optimal.items():
+        np.testing.assert_array_equal(there.optimal[k], v)
+
+
+def test_non_dominated_drops_equal_energy_at_a_smaller_angle_and_repeats():
+    a = np.array([1.0, 0.5, 1.0, 0.8])
+    e = np.array([2.0, 2.0, 2.0, 1.0])
+    # (0.5, 2.0) is beaten by (1.0, 2.0); the repeat of point 0 is one point (first index)
+    assert _non_dominated(a, e, np.arange(4)).tolist() == [True, False, False, True]

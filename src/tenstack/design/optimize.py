@@ -305,7 +305,9 @@ def _pareto(space: DesignSpace, springs: Springs, chunk_size: int, keep: int,
     rows = _rows(space, front_idx[:keep])
     rows["alpha_sing"] = front_a[:keep]
     rows["total_energy"] = front_e[:keep]
-    ranges = {k: (float(v.min()), float(v.max())) for k, v in rows.items()}
+    # an empty front (every design singular at home) has no ranges: a failure, not an error
+    ranges = ({k: (float(v.min()), float(v.max())) for k, v in rows.items()}
+              if front_idx.size else {})
     top = {k: float(v[-1]) for k, v in rows.items()} if front_idx.size else {}
     return GridResult(bool(front_idx.size), "" if front_idx.size else
                       "no design with alpha_sing > 0 in the space",
