@@ -10,7 +10,7 @@ from tenstack.batch.alpha_sing import alpha_sing
 from tenstack.batch.total_energy import total_energy_for
 from tenstack.design.backends import LocalBackend
 from tenstack.design.chunks import chunk
-from tenstack.design.optimize import _non_dominated, grid_search
+from tenstack.design.optimize import _non_dominated, global_search, grid_search
 from tenstack.design.space import Axis, DesignSpace
 from tenstack.model.springs import Springs
 
@@ -49,7 +49,7 @@ def front():
 
 def test_pareto_front_reports_its_points_ranges_and_top(front):
     r, _seen, springs = front
-    rows, a = _everything(SPACE)
+    _rows, a = _everything(SPACE)
     assert r.success and r.reason == "" and r.objective == "pareto"
     assert r.evaluated == SPACE.size and r.tolerance == 0.0
     n = r.optimal_count
@@ -106,3 +106,49 @@ def test_non_dominated_drops_equal_energy_at_a_smaller_angle_and_repeats():
     e = np.array([2.0, 2.0, 2.0, 1.0])
     # (0.5, 2.0) is beaten by (1.0, 2.0); the repeat of point 0 is one point (first index)
     assert _non_dominated(a, e, np.arange(4)).tolist() == [True, False, False, True]
+
+
+# ----------------------------------------------------------------- global search
+
+#: lambda open at both ends: the search stays strictly inside
+OPEN = DesignSpace((Axis("h1", 0, 1, 4), Axis("h2", 0.2, 2, 5), Axis.fixed("l1", 1.0),
+                    Axis("lambda", 0.2, 1, 4, open_lower=True, open_upper=True)),
+                   ("h3=h1", "l2=lambda*l1"))
+
+
+def test_global_search_counts_every_design_it_evaluates():
+    # three free axes, 5 x 3 designs per generation, the first one and two more
+    r = global_search(OPEN, maxiter=2, popsize=5, tol=0.0)
+    assert r.evaluations == 5 * 3 * 3
+    assert 0.2 < r.best["lambda"] < 1.0
+
+
+def test_global_energy_search_keeps_the_grid_searchs_workspace_tolerance():
+    target = 1.0
+    r = global_search(OPEN, "energy", target=target, maxiter=20, popsize=6)
+    # the feasible designs: alpha_sing within workspace_tol of the target, 1e-3 rad by
+    # default in both searches
+    assert abs(r.best["alpha_sing"] - target) <= 1e-3
+    assert r.best["total_energy"] == r.value
+
+
+def test_global_usable_range_search_defaults_to_bodies_as_lines():
+    from tenstack.batch.alpha_contact import usable_range
+
+    r = global_search(OPEN, "usable_range", maxiter=3, popsize=5)
+    assert r.clearance == grid_search(OPEN, "usable_range").clearance == 0.0
+    b = r.best
+    assert r.value == float(usable_range(*(np.array([b[p]]) for p in PARAMS), 0.0,
+                                         alpha_sing=np.array([b["alpha_sing"]]))[0])
+
+
+def test_global_search_refusals_name_the_problem():
+    with pytest.raises(ValueError, match=r"^global search supports alpha_sing, energy and "
+                                         r"usable_range, got 'pareto'$"):
+        global_search(OPEN, "pareto")
+    with pytest.raises(ValueError, match=r"^objective 'energy' needs a target alpha_sing"):
+        global_search(OPEN, "energy")
+    fixed = DesignSpace((Axis.fixed("h1", 0.1), Axis.fixed("h2", 1.0), Axis.fixed("l1", 1.0),
+                         Axis.fixed("lambda", 0.5)), ("h3=h1", "l2=lambda*l1"))
+    with pytest.raises(ValueError, match=r"^global search needs at least one free axis$"):
+        global_search(fixed)

@@ -7,6 +7,7 @@ segment model are the independent routes.
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -176,7 +177,7 @@ def test_equilibria_of_a_symmetric_command_come_in_mirror_pairs_sorted(symmetric
         assert any(np.abs(b + a).max() < 1e-9 for b in poses)
         assert all(np.abs(b - a).max() > 1e-7 for b in poses[:i])   # no repeats
     # feasible first, then stable first, then by potential (to rounding: a mirror pair ties)
-    for e, f in zip(symmetric, symmetric[1:], strict=False):
+    for e, f in itertools.pairwise(symmetric):
         assert (not e.feasible, not e.stable) <= (not f.feasible, not f.stable)
         if (e.feasible, e.stable) == (f.feasible, f.stable):
             assert e.potential <= f.potential + 1e-12
