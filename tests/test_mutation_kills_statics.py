@@ -231,3 +231,88 @@ def test_a_failed_equilibrium_reports_no_pose_values():
     assert not comp.success and comp.reason == "no equilibrium" and comp.rank == 0
     assert np.isnan(comp.compliance).all() and np.isnan(comp.stiffness).all()
     assert comp.compliance.shape == comp.stiffness.shape == (3, 3)
+
+
+# ------------------------------------------------------------ inputs and range
+
+def test_joint_range_is_open_below_pi_and_refuses_non_finite_angles():
+    from tenstack.statics.model import in_range
+
+    assert in_range(np.array([3.14, -3.14, 0.0]))
+    # pi itself folds a segment flat onto itself; a margin of 1e-6 keeps clear of it
+    for bad in (math.pi - 1e-7, -(math.pi - 1e-7), math.nan, math.inf):
+        assert not in_range(np.array([0.0, bad]))
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"alphas": [0.1, 0.2]}, r"^expected 3 finite joint angles, got \[0.1, 0.2\]$"),
+    ({"alphas": [0.1, 0.2, math.nan]}, r"^expected 3 finite joint angles, got "),
+    ({"tip_force": (1.0,)}, r"^tip force must be two finite numbers \(Fx, Fy\), got \(1.0,\)$"),
+    ({"tip_force": (1.0, math.inf)}, r"^tip force must be two finite numbers \(Fx, Fy\)"),
+    ({"tip_moment": math.nan}, r"^tip moment must be finite, got nan$"),
+])
+def test_potential_refuses_bad_input_with_one_line_naming_it(kwargs, message):
+    args = {"alphas": [0.1, 0.2, 0.3], "tensions": (0.1, 0.2), **kwargs}
+    with pytest.raises(ValueError, match=message):
+        potential(STACK, **args)
+
+
+# ------------------------------------------------------------ critical load
+
+GOOD3 = Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3)
+
+
+@pytest.fixture(scope="module")
+def critical():
+    return statics.critical_load(GOOD3, tensions=(0.3, 0.0), direction=(0.0, -1.0, 0.0))
+
+
+def test_critical_load_direction_is_normalised_and_two_numbers_are_a_force(critical):
+    assert critical.success and critical.load > 0
+    assert critical.reason == "stability lost (Hessian no longer positive definite)"
+    assert critical.direction == (0.0, -1.0, 0.0)
+    assert critical.wrench == (0.0, -critical.load, 0.0)
+    assert critical.equilibrium.tip_force == pytest.approx((0.0, -critical.load), rel=1e-12)
+    assert critical.equilibrium.stable and critical.equilibrium.success
+    # a step past the critical load the tracked equilibrium is gone: the mechanism
+    # has moved away from it (snapped) or sits on an unstable branch
+    after = critical.after
+    assert after is not None and after.success
+    assert -after.tip_force[1] > critical.load
+    moved = np.abs(after.alphas - critical.equilibrium.alphas).max()
+    assert moved > 1e-3 or not after.stable
+    other = statics.critical_load(GOOD3, tensions=(0.3, 0.0), direction=(0.0, -2.5))
+    assert other.direction == (0.0, -1.0, 0.0)
+    assert other.load == pytest.approx(critical.load, rel=1e-9)
+
+
+def test_critical_load_beyond_max_load_is_not_found(critical):
+    crit = statics.critical_load(GOOD3, tensions=(0.3, 0.0), max_load=0.05)
+    assert not crit.success and math.isnan(crit.load) and crit.after is None
+    assert crit.reason == "stable up to max_load = 0.05"
+    assert crit.equilibrium.stable and crit.equilibrium.tip_force == pytest.approx((0, -0.05))
+    # the default max_load is 100 k_max x the stack's size: the ramp (and the bisection
+    # to rtol x max_load) is the same as with that value given
+    m = model(GOOD3)
+    given = statics.critical_load(GOOD3, tensions=(0.3, 0.0), direction=(0.0, -1.0, 0.0),
+                                  max_load=100.0 * m.stiffness * m.size)
+    assert given.load == critical.load
+
+
+def test_critical_load_of_no_equilibrium_is_its_failure():
+    crit = statics.critical_load(GOOD3, lengths=(1.5, 1.5))
+    assert not crit.success and math.isnan(crit.load) and crit.after is None
+    assert crit.reason == crit.equilibrium.reason and not crit.equilibrium.success
+    assert all(math.isnan(v) for v in crit.wrench)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"direction": (0.0, 0.0, 0.0)}, r"^direction must be 2 or 3 finite numbers, not all 0"),
+    ({"direction": (1.0, 0.0, 0.0, 0.0)}, r"^direction must be 2 or 3 finite numbers"),
+    ({"direction": (math.nan, 1.0)}, r"^direction must be 2 or 3 finite numbers"),
+    ({"max_load": 0.0}, r"^max_load must be finite and > 0, got 0.0$"),
+    ({"max_load": math.inf}, r"^max_load must be finite and > 0, got inf$"),
+])
+def test_critical_load_refuses_bad_input(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        statics.critical_load(GOOD3, tensions=(0.3, 0.0), **kwargs)
