@@ -316,3 +316,59 @@ def test_critical_load_of_no_equilibrium_is_its_failure():
 def test_critical_load_refuses_bad_input(kwargs, message):
     with pytest.raises(ValueError, match=message):
         statics.critical_load(GOOD3, tensions=(0.3, 0.0), **kwargs)
+
+
+# ------------------------------------------------------------ solvers
+
+def test_zero_length_names_the_piece_and_passes_every_other_pose():
+    from tenstack.statics.solvers import zero_length
+
+    stack = Stack.regular(Segment(0.0, 1.0, 0.0, 1.0, 1.0), 3)   # rho1 = 0 at alpha = pi/6
+    m = model(stack)
+    assert zero_length(m, evaluate(m, np.array([0.1, 0.5, -0.3]), np.zeros(2), np.zeros(3))) \
+        is None
+    bad = zero_length(m, evaluate(m, np.array([0.1, math.pi / 6, -0.3]), np.zeros(2),
+                                  np.zeros(3)))
+    assert bad is not None and bad.reason == statics.Reason.ZERO_LENGTH
+    assert bad.message == "zero-length cable piece (loop 1 of segment B): rho' is singular there"
+    bad = zero_length(m, evaluate(m, np.array([-math.pi / 6, 0.2, 0.0]), np.zeros(2),
+                                  np.zeros(3)))
+    assert bad.message == "zero-length cable piece (loop 2 of segment A): rho' is singular there"
+
+
+def test_kkt_step_solves_the_kkt_system_within_its_step_bound():
+    from tenstack.statics.solvers import kkt_step
+
+    H = np.array([[2.0, 0.5, 0.0], [0.5, 1.0, 0.2], [0.0, 0.2, 3.0]])
+    A = np.array([[1.0, -1.0, 0.5]])
+    rhs = np.array([0.1, -0.2, 0.05, 0.02])
+    d = kkt_step(H, A, rhs, max_step=10.0)
+    np.testing.assert_allclose(np.block([[H, A.T], [A, np.zeros((1, 1))]]) @ d, rhs,
+                               atol=1e-15)
+    # a long step is scaled as a whole (its direction kept) to move alpha by max_step
+    big = kkt_step(H, A, 100 * rhs, max_step=0.5)
+    np.testing.assert_allclose(big, d * 0.5 / np.abs(d[:3]).max(), rtol=1e-12)
+    assert np.abs(big[:3]).max() == pytest.approx(0.5, rel=1e-15)
+    free = kkt_step(H, np.zeros((0, 3)), rhs[:3], max_step=10.0)
+    np.testing.assert_allclose(H @ free, rhs[:3], atol=1e-15)
+    for rows, what in ((A, "singular KKT matrix"), (np.zeros((0, 3)), "singular Hessian")):
+        fail = kkt_step(np.zeros((3, 3)), rows, rhs[:3 + len(rows)], max_step=0.5)
+        assert isinstance(fail, statics.Failure) and fail.message == what
+        assert fail.reason == statics.Reason.SINGULAR_HESSIAN
+    nan = kkt_step(np.full((3, 3), np.nan), np.zeros((0, 3)), rhs[:3], max_step=0.5)
+    assert isinstance(nan, statics.Failure) and nan.reason == statics.Reason.SINGULAR_HESSIAN
+
+
+def test_newton_on_grad_pi_stops_at_its_tolerance_or_says_it_did_not_converge():
+    from tenstack.statics.solvers import State, gradient_tolerance, newton_tension
+
+    m = model(GOOD3)
+    tau, load = np.array([0.4, 0.1]), np.array([0.05, -0.1, 0.02])
+    st = newton_tension(m, np.zeros(3), tau, load)
+    assert isinstance(st, State) and st.active == ()
+    np.testing.assert_array_equal(st.lam, tau)
+    assert np.abs(st.ev.grad).max() <= gradient_tolerance(m, tau, load)
+    np.testing.assert_array_equal(st.ev.grad, evaluate(m, st.a, tau, load).grad)
+    one = newton_tension(m, np.zeros(3), tau, load, maxit=1)
+    assert isinstance(one, statics.Failure) and one.reason == statics.Reason.NOT_CONVERGED
+    assert one.message == "Newton did not converge"
