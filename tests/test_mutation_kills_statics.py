@@ -41,6 +41,34 @@ def test_piece_is_rho_and_its_derivatives_of_its_own_loop(alpha, loop):
     assert d2 == pytest.approx(fd2, rel=1e-6, abs=1e-7)
 
 
+@pytest.mark.parametrize("alpha", [-0.7, 0.4])
+def test_local_vertex_is_the_segments_point_and_its_derivatives(alpha):
+    from tenstack.model.segment import points
+    from tenstack.statics.model import local_vertex
+
+    def xy(z: complex) -> list[float]:
+        return [z.real, z.imag]
+
+    pts = points(*SKEW.params, alpha)
+    for name in ("a1", "a2", "b0", "c0", "d0", "d1", "d2"):
+        z, dz, d2z = local_vertex(SKEW, name, alpha)
+        np.testing.assert_allclose(xy(z), pts[name], atol=1e-15)
+        fd1, fd2 = (np.array(v) for v in zip(*(
+            _fd(lambda a, k=k, name=name: points(*SKEW.params, a)[name][k], alpha, 1e-4)
+            for k in (0, 1)), strict=True))
+        np.testing.assert_allclose(xy(dz), fd1, atol=1e-8)
+        np.testing.assert_allclose(xy(d2z), fd2, atol=1e-6)
+    # the free ends of the neighbours' links: none by default, else h3 below the base
+    # plate and h1 standing on the moving plate (perpendicular to it)
+    assert local_vertex(SKEW, "f", alpha) == (0j, 0j, 0j)
+    np.testing.assert_allclose(xy(local_vertex(SKEW, "e", alpha)[0]), pts["d0"], atol=1e-15)
+    assert local_vertex(SKEW, "f", alpha, below=0.3)[0] == pytest.approx(-0.3j, abs=1e-16)
+    e = local_vertex(SKEW, "e", alpha, above=0.4)[0]
+    np.testing.assert_allclose(xy(e), pts["d0"] + 0.4 * np.array([-math.sin(2 * alpha),
+                                                                  math.cos(2 * alpha)]),
+                               atol=1e-15)
+
+
 @pytest.mark.parametrize("side", [1.0, -1.0])
 def test_piece_at_a_zero_length_piece_is_one_sided_from_the_feasible_side(side):
     """At alpha = +-alpha_contact (pi/6 here) a piece has zero length (loop 1 at
