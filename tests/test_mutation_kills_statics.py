@@ -400,3 +400,54 @@ def test_newton_on_grad_pi_stops_at_its_tolerance_or_says_it_did_not_converge():
     one = newton_tension(m, np.zeros(3), tau, load, maxit=1)
     assert isinstance(one, statics.Failure) and one.reason == statics.Reason.NOT_CONVERGED
     assert one.message == "Newton did not converge"
+
+
+# ------------------------------------------------------------ compliance
+
+def test_compliance_in_tension_control_is_j_hinv_jt_and_its_inverse():
+    tau = (0.4, 0.1)
+    eq = statics.equilibrium(GOOD3, tensions=tau)
+    comp = statics.compliance(GOOD3, eq)
+    assert comp.success and comp.reason == "stable equilibrium" and comp.rank == 3
+    H = statics.potential(GOOD3, eq.alphas, tau)[2]
+    J = statics.tip_derivatives(GOOD3, eq.alphas)[1]
+    np.testing.assert_allclose(comp.compliance, J @ np.linalg.solve(H, J.T), rtol=1e-10,
+                               atol=1e-13)
+    np.testing.assert_allclose(comp.stiffness @ comp.compliance, np.eye(3), atol=1e-9)
+
+
+def test_compliance_with_a_taut_cable_is_singular_and_its_stiffness_the_pseudo_inverse():
+    et = statics.equilibrium(GOOD3, tensions=(0.5, 0.0))
+    el = statics.equilibrium(GOOD3, lengths=et.lengths)
+    assert el.success and el.active == (0,)
+    comp = statics.compliance(GOOD3, el)
+    assert comp.success and comp.rank == 2
+    C, K = comp.compliance, comp.stiffness
+    np.testing.assert_allclose(C, C.T, atol=1e-15)
+    np.testing.assert_allclose(C @ K @ C, C, atol=1e-10)
+    np.testing.assert_allclose(K @ C @ K, K, rtol=1e-8, atol=1e-8)
+    # the taut cable holds its length: a tip motion C dF never lengthens it to first order
+    J = statics.tip_derivatives(GOOD3, el.alphas)[1]
+    drho = np.linalg.lstsq(J, C, rcond=None)[0]       # joint motions of the tip motions
+    np.testing.assert_allclose(el_cable_rows(el) @ drho, 0, atol=1e-9)
+
+
+def el_cable_rows(eq) -> np.ndarray:
+    """d L_left / d alpha at ``eq`` (the taut cable's row), from the segment model."""
+    return np.array([[float(drho(*s.params, a, 1)) for s, a in zip(GOOD3.segments, eq.alphas,
+                                                                    strict=True)]])
+
+
+def test_compliance_of_a_locked_segment_is_rigid_and_of_an_unstable_one_not_physical(symmetric):
+    stack = Stack((Segment(0.2, 1.0, 0.2, 1.0, 0.8),), (Springs(),))
+    el = statics.equilibrium(stack, lengths=statics.equilibrium(stack, tensions=(0.5, 0.0))
+                             .lengths)
+    comp = statics.compliance(stack, el)
+    assert comp.success and comp.rank == 0
+    assert comp.reason == "rigid: cables and contacts lock every joint"
+    np.testing.assert_array_equal(comp.compliance, np.zeros((3, 3)))
+    assert np.isinf(comp.stiffness).all()
+    unstable = next(e for e in symmetric if not e.stable and not e.contacts)
+    comp = statics.compliance(SNAPPY, unstable)
+    assert not comp.success and np.isfinite(comp.compliance).all()
+    assert comp.reason == "the equilibrium is unstable: compliance is not physical"
