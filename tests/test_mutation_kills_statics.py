@@ -120,6 +120,24 @@ def _pi(a: np.ndarray, tau: np.ndarray) -> float:
     return E + work - LOAD[0] * x - LOAD[1] * y - LOAD[2] * th
 
 
+def test_stack_model_precomputes_the_stacks_values():
+    soft = Stack(STACK.segments, tuple(sp.replaced(k1=0.01 * sp.k1, k2=0.02 * sp.k2)
+                                       for sp in STACK.springs))
+    for stack in (STACK, soft):
+        m = model(stack)
+        segs, springs = stack.segments, stack.springs
+        assert m.n == 3 and m.size == pytest.approx(sum(sum(s.params) for s in segs), rel=1e-15)
+        # the stiffest spring sets the scale, also when every spring is soft (k < 1)
+        assert m.stiffness == max(max(sp.k1, sp.k2) for sp in springs)
+        np.testing.assert_array_equal(m.k, [[sp.k1 for sp in springs], [sp.k2 for sp in springs]])
+        np.testing.assert_allclose(m.home_lengths, [float(rho(*s.params, 0.0)) for s in segs],
+                                   rtol=1e-15)
+        np.testing.assert_array_equal(m.l0, [sp.l0(s) for s, sp in zip(segs, springs,
+                                                                       strict=True)])
+        np.testing.assert_array_equal(m.alpha_sing, [singularities(s).alpha_sing for s in segs])
+        assert m.tension_only.tolist() == [False, True, True]
+
+
 @pytest.mark.parametrize("tau", [np.array([0.7, 0.2]), PIECES], ids=["cables", "pieces"])
 @pytest.mark.parametrize("a", [[0.4, -0.5, 0.6], [-0.7, 0.45, -0.3]])
 def test_kernel_is_the_potential_of_the_geometry_at_every_order(a, tau):
