@@ -152,3 +152,43 @@ def test_global_search_refusals_name_the_problem():
                          Axis.fixed("lambda", 0.5)), ("h3=h1", "l2=lambda*l1"))
     with pytest.raises(ValueError, match=r"^global search needs at least one free axis$"):
         global_search(fixed)
+
+
+# ----------------------------------------------------------------- grid search
+
+def test_alpha_sing_search_does_not_depend_on_the_spring_law():
+    r = grid_search(SPACE, springs=Springs(law="tension-only"))
+    assert r.success and r.best == grid_search(SPACE).best
+
+
+@pytest.mark.parametrize("tol", [0.05, 0.3])
+def test_alpha_sing_optimal_set_is_every_design_within_tol_radians(tol):
+    _rows, a = _everything(SPACE)
+    r = grid_search(SPACE, tol=tol, chunk_size=11)
+    assert r.optimal_count == int((a >= a.max() - tol).sum())
+
+
+def test_energy_optimal_set_is_relative_to_the_least_energy_with_the_springs_given():
+    springs, target, wtol, tol = Springs(6.0, 2.0, 0.5), 1.0, 0.15, 0.05
+    rows, a = _everything(SPACE)
+    et = total_energy_for(tuple(rows[p] for p in PARAMS), a, springs)
+    feasible = np.abs(a - target) <= wtol
+    e_min = float(et[feasible].min())
+    assert e_min > 2.0                     # a relative tolerance is not an absolute one here
+    r = grid_search(SPACE, "energy", springs=springs, target=target, workspace_tol=wtol,
+                    tol=tol, chunk_size=11)
+    assert r.success and r.best_value == pytest.approx(e_min, rel=1e-12)
+    assert r.optimal_count == int((feasible & (et <= e_min * (1 + tol))).sum())
+    assert r.best["total_energy"] == r.best_value
+
+
+def test_workspace_tolerance_is_inclusive():
+    _rows, a = _everything(SPACE)
+    target = float(a[np.argsort(a)[a.size // 2]])      # a design's own alpha_sing
+    r = grid_search(SPACE, "energy", target=target, workspace_tol=0.0)
+    assert r.success and r.best["alpha_sing"] == pytest.approx(target, abs=1e-12)
+
+
+def test_a_tie_break_direction_is_min_or_max():
+    with pytest.raises(ValueError, match=r"^tie-break direction must be min or max, got 'up'$"):
+        grid_search(SPACE, tie_break=(("l1", "up"),))
