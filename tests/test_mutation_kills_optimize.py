@@ -192,3 +192,34 @@ def test_workspace_tolerance_is_inclusive():
 def test_a_tie_break_direction_is_min_or_max():
     with pytest.raises(ValueError, match=r"^tie-break direction must be min or max, got 'up'$"):
         grid_search(SPACE, tie_break=(("l1", "up"),))
+
+
+def test_default_tolerances_are_radians_for_angles_and_relative_for_energy():
+    from tenstack.design.optimize import DEFAULT_TOL
+
+    assert grid_search(SPACE).tolerance == DEFAULT_TOL
+    assert grid_search(SPACE, "energy", target=1.0, workspace_tol=0.15).tolerance == 1e-9
+    with pytest.raises(ValueError, match=r"^clearance must be finite and >= 0, got -0.1$"):
+        grid_search(SPACE, "usable_range", clearance=-0.1)
+
+
+@pytest.mark.parametrize("chunk_size", [7, 1000])
+def test_candidate_budget_counts_every_candidate_and_fails_with_the_search_state(chunk_size):
+    # with tol = 10 rad every design is a candidate: the budget is the space's size
+    n = SPACE.size
+    ok = grid_search(SPACE, tol=10.0, max_candidates=n, chunk_size=chunk_size)
+    assert ok.success and ok.optimal_count == n
+    bad = grid_search(SPACE, tol=10.0, max_candidates=n - 1, chunk_size=chunk_size,
+                      tie_break=(("h2", "min"),))
+    assert bad.success is False
+    assert bad.reason == (f"optimal set exceeds {n - 1} designs; lower the resolution or the "
+                          "tolerance")
+    assert bad.objective == "alpha_sing" and bad.space is SPACE
+    assert bad.evaluated == n
+    assert bad.tolerance == 10.0 and bad.tie_break == (("h2", "min"),)
+    assert bad.target is None and bad.clearance == 0.0
+
+
+def test_candidate_budget_stops_the_search_where_it_is_exceeded():
+    bad = grid_search(SPACE, tol=10.0, max_candidates=10, chunk_size=7)
+    assert not bad.success and bad.evaluated == 14     # two chunks hold 14 > 10
