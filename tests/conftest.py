@@ -9,7 +9,8 @@
 * mpmath's working precision is restored after every test (a test that sets
   ``mpmath.mp.dps`` must not change the next one's; use ``mpmath.workdps``);
 * ``HYPOTHESIS_PROFILE=fuzz`` runs the command-line fuzz test at length;
-  ``mutation`` (set by ``tools/mutation.sh``) runs 12 examples per property.
+  ``mutation`` (set by ``tools/mutation.sh``) runs 12 examples per property;
+* under mutmut every test starts with empty tenstack caches (see below).
 """
 
 import atexit
@@ -60,3 +61,25 @@ def _restore_mpmath_precision():
     prec = mpmath.mp.prec
     yield
     mpmath.mp.prec = prec
+
+
+#: set by mutmut (tools/mutation.sh) in its runs: "stats", "" or a mutant's name
+_UNDER_MUTMUT = "MUTANT_UNDER_TEST" in os.environ
+
+
+@pytest.fixture(autouse=True)
+def _fresh_caches_under_mutmut():
+    """Under mutmut every test starts with empty tenstack caches (``statics.model``'s
+    models, certified contact angles, ...). A cache filled by an earlier test hides
+    the code it skips from mutmut's record of which tests reach which function, so
+    a mutant there would be run only against the test that happened to fill it."""
+    if _UNDER_MUTMUT:
+        import sys
+
+        for name, module in list(sys.modules.items()):
+            if name.startswith("tenstack.") and module is not None:
+                for obj in list(vars(module).values()):
+                    clear = getattr(obj, "cache_clear", None)
+                    if callable(clear) and getattr(obj, "__module__", "") == name:
+                        clear()
+    yield

@@ -38,8 +38,8 @@ def _everything(space: DesignSpace) -> tuple[dict[str, np.ndarray], np.ndarray]:
     return {**c.axes, **c.params}, alpha_sing(*c.design_arrays)
 
 
-@pytest.fixture(scope="module")
-def front():
+# no module-scoped fixtures: mutmut does not see the code a fixture runs
+def _front():
     seen: list[tuple[int, int]] = []
     springs = Springs(2.0, 0.5, 0.6)
     r = grid_search(SPACE, "pareto", springs=springs, chunk_size=7,
@@ -47,7 +47,8 @@ def front():
     return r, seen, springs
 
 
-def test_pareto_front_reports_its_points_ranges_and_top(front):
+def test_pareto_front_reports_its_points_ranges_and_top():
+    front = _front()
     r, _seen, springs = front
     _rows, a = _everything(SPACE)
     assert r.success and r.reason == "" and r.objective == "pareto"
@@ -65,14 +66,16 @@ def test_pareto_front_reports_its_points_ranges_and_top(front):
     assert r.best["alpha_sing"] == pytest.approx(float(a.max()), abs=1e-9)
 
 
-def test_pareto_progress_counts_every_design(front):
+def test_pareto_progress_counts_every_design():
+    front = _front()
     _r, seen, _springs = front
     assert seen[0] == (0, SPACE.size) and seen[-1] == (SPACE.size, SPACE.size)
     assert [d for d, _t in seen[1:]] == sorted({min(k * 7, SPACE.size)
                                                 for k in range(1, SPACE.size // 7 + 2)})
 
 
-def test_pareto_front_cut_to_keep_says_so(front):
+def test_pareto_front_cut_to_keep_says_so():
+    front = _front()
     r, _seen, springs = front
     n = r.optimal_count
     cut = grid_search(SPACE, "pareto", springs=springs, chunk_size=7, keep=n - 1)

@@ -187,12 +187,14 @@ def test_kernel_is_the_potential_of_the_geometry_at_every_order(a, tau):
 SNAPPY = Stack.regular(Segment(0.6, 0.25, 0.7, 1.0, 0.5), 2, Springs(free_length_ratio=0.65))
 
 
-@pytest.fixture(scope="module")
-def symmetric():
+# no module-scoped fixtures here: mutmut does not see the code a fixture runs, and
+# under it every test starts with empty caches (tests/conftest.py)
+def _symmetric() -> statics.EquilibriumSet:
     return statics.equilibria(SNAPPY, tensions=(0.4, 0.4), starts=64)
 
 
-def test_every_equilibrium_found_is_one_with_its_true_pose_values(symmetric):
+def test_every_equilibrium_found_is_one_with_its_true_pose_values():
+    symmetric = _symmetric()
     m = model(SNAPPY)
     assert len(symmetric) == len(symmetric.equilibria) >= 5
     assert list(symmetric[1:3]) == list(symmetric.equilibria[1:3])
@@ -216,7 +218,8 @@ def test_every_equilibrium_found_is_one_with_its_true_pose_values(symmetric):
     assert any(any(any(row) for row in e.short_springs) for e in symmetric)
 
 
-def test_equilibria_of_a_symmetric_command_come_in_mirror_pairs_sorted(symmetric):
+def test_equilibria_of_a_symmetric_command_come_in_mirror_pairs_sorted():
+    symmetric = _symmetric()
     assert symmetric.mirrored
     poses = [e.alphas for e in symmetric]
     for i, a in enumerate(poses):
@@ -244,7 +247,8 @@ def test_equilibria_of_an_asymmetric_command_report_a_late_find():
 
 
 
-def test_a_bound_keeps_every_equilibrium_inside_it(symmetric):
+def test_a_bound_keeps_every_equilibrium_inside_it():
+    symmetric = _symmetric()
     inner = statics.equilibria(SNAPPY, tensions=(0.4, 0.4), starts=64, bound=0.9)
     assert len(inner) >= 1 and all(np.abs(e.alphas).max() <= 0.9 for e in inner)
     # and loses none inside it
@@ -308,12 +312,12 @@ def test_potential_refuses_bad_input_with_one_line_naming_it(kwargs, message):
 GOOD3 = Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3)
 
 
-@pytest.fixture(scope="module")
-def critical():
+def _critical() -> statics.CriticalLoad:
     return statics.critical_load(GOOD3, tensions=(0.3, 0.0), direction=(0.0, -1.0, 0.0))
 
 
-def test_critical_load_direction_is_normalised_and_two_numbers_are_a_force(critical):
+def test_critical_load_direction_is_normalised_and_two_numbers_are_a_force():
+    critical = _critical()
     assert critical.success and critical.load > 0
     assert critical.reason == "stability lost (Hessian no longer positive definite)"
     assert critical.direction == (0.0, -1.0, 0.0)
@@ -332,7 +336,8 @@ def test_critical_load_direction_is_normalised_and_two_numbers_are_a_force(criti
     assert other.load == pytest.approx(critical.load, rel=1e-9)
 
 
-def test_critical_load_beyond_max_load_is_not_found(critical):
+def test_critical_load_beyond_max_load_is_not_found():
+    critical = _critical()
     crit = statics.critical_load(GOOD3, tensions=(0.3, 0.0), max_load=0.05)
     assert not crit.success and math.isnan(crit.load) and crit.after is None
     assert crit.reason == "stable up to max_load = 0.05"
@@ -456,7 +461,8 @@ def el_cable_rows(eq) -> np.ndarray:
                                                                     strict=True)]])
 
 
-def test_compliance_of_a_locked_segment_is_rigid_and_of_an_unstable_one_not_physical(symmetric):
+def test_compliance_of_a_locked_segment_is_rigid_and_of_an_unstable_one_not_physical():
+    symmetric = _symmetric()
     stack = Stack((Segment(0.2, 1.0, 0.2, 1.0, 0.8),), (Springs(),))
     el = statics.equilibrium(stack, lengths=statics.equilibrium(stack, tensions=(0.5, 0.0))
                              .lengths)
