@@ -1,17 +1,23 @@
 #!/usr/bin/env bash
-# Mutation testing of the stable core (by hand, not in CI; energy + singularity
-# take 5-10 min with one worker, statics/stability.py 2 min):
+# Mutation testing of the stable core (by hand, not in CI):
 #
-#     tools/mutation.sh            # mutmut 3 over [tool.mutmut] only_mutate
+#     tools/mutation.sh            # model/segment.py, analysis/singularity.py and
+#                                  # analysis/energy.py ([tool.mutmut] in pyproject.toml)
+#     tools/mutation.sh statics    # the statics core: statics/model.py (the kernel too),
+#                                  # solvers.py, equilibria.py, loads.py, stability.py
+#     tools/mutation.sh optimize   # design/optimize.py
 #     tools/mutation.sh --max-children 1 'tenstack.analysis.energy*'   # one module, one worker
-#     tools/mutation.sh statics    # the statics core (tools/mutation_config.py), in .mutmut-statics
-#     tools/mutation.sh optimize   # design/optimize.py, in .mutmut-optimize
-#     tools/mutation.sh statics 'tenstack.statics.loads*'   # one module of a group
+#     tools/mutation.sh statics --max-children 1 'tenstack.statics.loads*'   # one of a group
+#     tools/mutation.sh statics --fresh ...                             # start the group over
 #     tools/mutation.sh results    # list the surviving mutants afterwards
-#     (cd .mutmut-statics && python -m mutmut results)   # ... of a group
+#     (cd .mutmut-statics && python -m mutmut results)                  # ... of a group
 #
-# The modules and the tests that must kill their mutants are in pyproject.toml
-# ([tool.mutmut]); mutmut works in ./mutants (git-ignored) and can be resumed.
+# statics and optimize run in a copy of src and tests (.mutmut-statics,
+# .mutmut-optimize; git-ignored) with their own [tool.mutmut] (modules and the
+# fast tests that must kill their mutants: tools/mutation_config.py). mutmut
+# works in ./mutants of the copy and resumes where it stopped. On this 2-core
+# machine, shared: optimize ~30 min, statics/model.py ~30 min, all of statics
+# several hours (its 2,900 mutants rerun solver tests); use nice -n 15.
 # Prints the kill ratio at the end, per module and overall: killed / (killed +
 # survived); mutants no test reaches and ones not run are listed apart.
 set -euo pipefail
