@@ -478,9 +478,10 @@ def test_compliance_of_a_locked_segment_is_rigid_and_of_an_unstable_one_not_phys
 
 
 def test_potential_takes_angles_and_tensions_of_any_shape_holding_their_values():
-    a, tau = [0.1, -0.2, 0.3], (0.4, 0.1)
-    want = potential(STACK, a, tau)
-    for got in (potential(STACK, [a], tau), potential(STACK, np.array(a)[:, None], [[0.4], [0.1]]),
-                potential(STACK, a, [tau])):
+    a, tau, force = [0.1, -0.2, 0.3], (0.4, 0.1), (0.3, -0.5)
+    want = potential(STACK, a, tau, force)
+    for got in (potential(STACK, [a], tau, force),
+                potential(STACK, np.array(a)[:, None], [[0.4], [0.1]], force),
+                potential(STACK, a, [tau], [force])):
         assert got[0] == want[0]
         np.testing.assert_array_equal(got[1], want[1])
