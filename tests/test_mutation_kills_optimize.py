@@ -51,7 +51,7 @@ def test_pareto_front_reports_its_points_ranges_and_top():
     front = _front()
     r, _seen, springs = front
     _rows, a = _everything(SPACE)
-    assert r.success and r.reason == "" and r.objective == "pareto"
+    assert r.success and r.reason == "" and r.objective == "pareto" and r.space is SPACE
     assert r.evaluated == SPACE.size and r.tolerance == 0.0
     n = r.optimal_count
     assert n == len(r.optimal["alpha_sing"]) > 2 and not r.optimal_truncated
@@ -121,9 +121,43 @@ OPEN = DesignSpace((Axis("h1", 0, 1, 4), Axis("h2", 0.2, 2, 5), Axis.fixed("l1",
 
 def test_global_search_counts_every_design_it_evaluates():
     # three free axes, 5 x 3 designs per generation, the first one and two more
-    r = global_search(OPEN, maxiter=2, popsize=5, tol=0.0)
+    r = global_search(OPEN, maxiter=2, popsize=5, tol=0.0, seed=5)
     assert r.evaluations == 5 * 3 * 3
     assert 0.2 < r.best["lambda"] < 1.0
+    # two generations are not enough: the search says so, with scipy's reason
+    assert not r.success and r.reason == "Maximum number of iterations has been exceeded."
+    assert r.seed == 5 and r.objective == "alpha_sing"
+    done = global_search(OPEN, maxiter=200, popsize=5, seed=5)
+    assert done.success and done.reason == ""
+    assert done.value == pytest.approx(np.pi / 2, abs=1e-9)
+
+
+def test_global_energy_search_reports_the_energy_of_its_design_with_the_springs_given():
+    springs = Springs(6.0, 2.0, 0.5)
+    r = global_search(OPEN, "energy", springs=springs, target=1.0, maxiter=10, popsize=5)
+    b = r.best
+    want = float(total_energy_for(tuple(np.array([b[p]]) for p in PARAMS),
+                                  np.array([b["alpha_sing"]]), springs)[0])
+    assert r.value == want == b["total_energy"]
+
+
+def test_global_energy_search_out_of_reach_of_the_target_fails_with_a_reason():
+    low = DesignSpace((Axis("h1", 0, 0.1, 3), Axis("h2", 0.2, 0.3, 3), Axis.fixed("l1", 1.0),
+                       Axis("lambda", 0.5, 1, 3)), ("h3=h1", "l2=lambda*l1"))
+    r = global_search(low, "energy", target=1.4, maxiter=10, popsize=5)
+    assert r.best["alpha_sing"] < 1.0
+    assert not r.success
+    assert r.reason == "no design found within the workspace tolerance of the target"
+
+
+def test_global_usable_range_search_reports_the_range_at_its_clearance():
+    from tenstack.batch.alpha_contact import usable_range
+
+    r = global_search(OPEN, "usable_range", clearance=0.05, maxiter=3, popsize=5)
+    b = r.best
+    assert r.clearance == 0.05 and r.value == b["usable_range"]
+    assert r.value == float(usable_range(*(np.array([b[p]]) for p in PARAMS), 0.05,
+                                         alpha_sing=np.array([b["alpha_sing"]]))[0])
 
 
 def test_global_energy_search_keeps_the_grid_searchs_workspace_tolerance():
@@ -172,7 +206,7 @@ def test_alpha_sing_optimal_set_is_every_design_within_tol_radians(tol):
 
 
 def test_energy_optimal_set_is_relative_to_the_least_energy_with_the_springs_given():
-    springs, target, wtol, tol = Springs(6.0, 2.0, 0.5), 1.0, 0.15, 0.05
+    springs, target, wtol, tol = Springs(6.0, 2.0, 0.5), 1.0, 0.15, 0.1
     rows, a = _everything(SPACE)
     et = total_energy_for(tuple(rows[p] for p in PARAMS), a, springs)
     feasible = np.abs(a - target) <= wtol
@@ -182,6 +216,7 @@ def test_energy_optimal_set_is_relative_to_the_least_energy_with_the_springs_giv
                     tol=tol, chunk_size=11)
     assert r.success and r.best_value == pytest.approx(e_min, rel=1e-12)
     assert r.optimal_count == int((feasible & (et <= e_min * (1 + tol))).sum())
+    assert r.optimal_count != int((feasible & (et <= e_min + tol)).sum())   # not absolute
     assert r.best["total_energy"] == r.best_value
 
 
