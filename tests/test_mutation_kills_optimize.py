@@ -261,3 +261,18 @@ def test_candidate_budget_counts_every_candidate_and_fails_with_the_search_state
 def test_candidate_budget_stops_the_search_where_it_is_exceeded():
     bad = grid_search(SPACE, tol=10.0, max_candidates=10, chunk_size=7)
     assert not bad.success and bad.evaluated == 14     # two chunks hold 14 > 10
+
+
+def test_an_infeasible_energy_search_fails_with_the_search_state():
+    r = grid_search(SPACE, "energy", target=1.55, workspace_tol=1e-12, tie_break=(("h2", "min"),),
+                    chunk_size=11)
+    assert r.success is False and r.objective == "energy" and r.space is SPACE
+    assert r.reason == "no design has alpha_sing within the workspace tolerance of the target"
+    assert r.evaluated == SPACE.size and r.tolerance == 1e-9
+    assert r.tie_break == (("h2", "min"),) and r.target == 1.55 and r.clearance == 0.0
+
+
+def test_a_zero_tolerance_keeps_the_exact_ties_of_the_best():
+    _rows, a = _everything(SPACE)
+    r = grid_search(SPACE, tol=0.0, chunk_size=7)
+    assert r.optimal_count == int((a == a.max()).sum()) >= 1
