@@ -22,6 +22,7 @@
 # survived); mutants no test reaches and ones not run are listed apart.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+root="$PWD"
 # numba compiles some of the mutated functions (the batch kernels reuse eq. 7's
 # coefficients): mutmut's trampolines cannot be compiled, so the kernels run as
 # plain Python here (the tests selected take ~10 s that way)
@@ -51,23 +52,31 @@ if [ "${1:-}" = "results" ]; then
   exec python -m mutmut results
 fi
 python -m mutmut run "$@" || true
-python - <<'PY'
+python - "$root/tools/mutation_equivalent.txt" <<'PY'
 import subprocess
+import sys
 from collections import Counter, defaultdict
 
+# mutants judged equivalent (no input changes a result), with the reason why
+equivalent = {line.split()[0] for line in open(sys.argv[1])
+              if line.strip() and not line.startswith("#")}
 out = subprocess.run(["python", "-m", "mutmut", "results", "--all", "true"],
                      capture_output=True, text=True).stdout
 by_module = defaultdict(Counter)
 for line in out.splitlines():
     if "__mutmut_" in line and ":" in line:
         name, status = (part.strip() for part in line.rsplit(":", 1))
-        by_module[name.split("__mutmut_")[0].rsplit(".", 1)[0]][status] += 1
+        counts = by_module[name.split("__mutmut_")[0].rsplit(".", 1)[0]]
+        counts[status] += 1
+        counts["equivalent"] += status == "survived" and name in equivalent
 total = Counter()
 for module, counts in sorted(by_module.items()):
     total.update(counts)
-    killed, survived = counts["killed"], counts["survived"]
+    killed, survived, eq = counts["killed"], counts["survived"], counts["equivalent"]
     ratio = f"{killed / (killed + survived):.1%}" if killed + survived else "-"
-    print(f"{module}: kill ratio {ratio} ({killed} of {killed + survived}); {dict(counts)}")
+    real = f"{killed / (killed + survived - eq):.1%}" if killed + survived - eq else "-"
+    print(f"{module}: kill ratio {ratio} ({killed} of {killed + survived}), {real} without "
+          f"the {eq} judged equivalent; {dict(counts)}")
 killed, survived = total["killed"], total["survived"]
 if killed + survived:
     print(f"overall: kill ratio {killed / (killed + survived):.1%} ({killed} of {killed + survived})")
