@@ -60,7 +60,8 @@ def _sync(root: Path, own: Path) -> None:
         wanted = {p.relative_to(top) for p in Path(top).rglob("*")
                   if p.is_file() and "__pycache__" not in p.parts}
         for p in sorted((root / top).rglob("*")) if (root / top).exists() else []:
-            if p.is_file() and "__pycache__" not in p.parts and p.relative_to(root / top) not in wanted:
+            if (p.is_file() and "__pycache__" not in p.parts
+                    and p.relative_to(root / top) not in wanted):
                 p.unlink()
         for rel in sorted(wanted - {own.relative_to(top)} if own.parts[0] == top else wanted):
             src, dst = Path(top) / rel, root / top / rel
