@@ -58,6 +58,12 @@ SNAP_JUMP = 1e-3
 RESTART_STEP = 1e-3
 #: The unloaded equilibrium found from home is home itself within this [rad].
 HOME_NEAR = 0.5
+#: Predictor-corrector rounds one follow may take. A straight command path
+#: takes tens (hundreds with snaps and contact events); a branch whose steps
+#: stay stuck far below 1 without a fold or an event to locate (a friction
+#: state that holds only for tiny steps) would creep on for millions: it ends
+#: here with a typed failure instead, its work bounded.
+MAX_ROUNDS = 5000
 
 _LEFT_RANGE = Failure(Reason.LEFT_RANGE, "left the joint range |alpha| < pi")
 
@@ -134,7 +140,15 @@ class Tracker:
         stability if ``stop_at_snap``. Snap-throughs are located and jumped."""
         path = _Path(u0, u1, u1 - u0)
         w = _Walk(st, 0.0, self._tangent(st, path, 0.0))
+        rounds = 0
         while w.s < 1.0:
+            rounds += 1
+            if rounds > MAX_ROUNDS:
+                return FollowResult(w.st, w.s, Failure(
+                    Reason.NOT_CONVERGED,
+                    f"the continuation took {MAX_ROUNDS} steps and reached only s = "
+                    f"{w.s:.9g} of the command step (last step {w.h:.3g}): the tracked "
+                    "equilibrium holds only for tiny steps here"))
             if w.stall is not None and w.stall.s - w.s <= self.s_tol:
                 return self._stalled(w)
             pred, u = self._predict(w, path)
