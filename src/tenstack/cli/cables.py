@@ -56,18 +56,20 @@ def cables_of(design: Design, friction: str | None, entry: str | None,
 
 
 def eyelet_header(stack: Stack) -> list[str]:
-    """CSV columns of eyelet friction: each cable's eyelet states, then piece tensions."""
+    """CSV columns of eyelet friction: each cable's eyelet states, then piece tensions,
+    then the stability verdict's label (Hill's criterion or the model's damping)."""
     names = segment_names(stack.n)
     return ["eyelets_left", "eyelets_right",
-            *[f"piece_tension_{side}_{n}" for side in ("left", "right") for n in names]]
+            *[f"piece_tension_{side}_{n}" for side in ("left", "right") for n in names],
+            "stability"]
 
 
 def eyelet_cells(stack: Stack, report: EyeletReport | None) -> list[object]:
     """One row's cells of :func:`eyelet_header` ('|' between a cable's eyelets, base first)."""
     if report is None:
-        return ["", "", *([float("nan")] * (2 * stack.n))]
+        return ["", "", *([float("nan")] * (2 * stack.n)), ""]
     return ["|".join(report.states[0]), "|".join(report.states[1]),
-            *map(float, report.pieces.reshape(-1))]
+            *map(float, report.pieces.reshape(-1)), report.stability]
 
 
 def eyelet_rows(stack: Stack, report: EyeletReport) -> list[list[str]]:

@@ -149,8 +149,10 @@ def _print_equilibrium(stack: Stack, eq: statics.Equilibrium, title: str,
         ("feasible", str(eq.feasible)),
         (u.label("min clearance", "length"), _fmt(eq.min_clearance)),
     ]
+    if eq.friction is not None:  # Hill's criterion, or only the model's damping
+        lines.insert(1, ("stability", eq.friction.stability))
     if eq.commanded is not None:
-        lines.insert(4, (u.label("commanded lengths", "length"),
+        lines.insert(4 + (eq.friction is not None), (u.label("commanded lengths", "length"),
                          ", ".join(_fmt(float(v)) for v in eq.commanded)))
     for snap in eq.snaps:
         lines.append((f"{snap.kind} on the way", f"at command {_fmt(snap.command[0])}, "

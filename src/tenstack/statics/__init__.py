@@ -58,7 +58,10 @@ symmetric (the capstan factors depend on alpha), and stability is the
 symmetric part of it positive definite on the tangent space of the active
 constraints (sticking eyelets' lengths, taut cables, contacts): Hill's
 positive second-order work, a perturbation released under the same eyelet
-states returns for every damping (:mod:`~tenstack.statics.eyelets`). Paths
+states returns for every damping (:mod:`~tenstack.statics.eyelets`); where
+that fails, a pose whose reduced Jacobian's eigenvalues all have positive real
+parts is stable under the model's uniform damping and stays on the path,
+labelled so (:mod:`~tenstack.statics.stability`). Paths
 are path dependent (hysteresis, :mod:`~tenstack.statics.hysteresis`); mu = 0
 runs the frictionless code unchanged.
 

@@ -42,7 +42,7 @@ from tenstack.statics.model import (
 )
 from tenstack.statics.results import Equilibrium, SingularCrossing, SnapThrough
 from tenstack.statics.solvers import State
-from tenstack.statics.stability import stability
+from tenstack.statics.stability import Stability, stability
 
 #: Two equilibria closer than this [rad] in every joint are the same one.
 SAME_POSE = 1e-7
@@ -57,7 +57,7 @@ def finish(mode: ControlMode, m: StackModel, st: State, u: Command,
     return Equilibrium(
         alphas=st.a.copy(), tensions=st.lam.copy(), lengths=st.ev.lengths.copy(),
         tip=st.ev.tip.copy(), energy=st.ev.energy, potential=st.ev.pi, stable=verdict.stable,
-        success=True, reason="stable equilibrium" if verdict.stable else "equilibrium (unstable)",
+        success=True, reason=_reason(verdict),
         mode=mode.name, tip_force=(float(u.force[0]), float(u.force[1])),
         tip_moment=float(u.moment), commanded=mode.commanded(u.cables),
         residual=mode.residual(st, u), min_eigenvalue=verdict.min_eigenvalue, active=st.active,
@@ -67,6 +67,12 @@ def finish(mode: ControlMode, m: StackModel, st: State, u: Command,
         min_clearance=feas.min_clearance, short_springs=short_springs(m, st.ev.rho),
         constraints=st.contacts, multipliers=tuple(float(v) for v in st.mu),
         friction=mode.report(m, st))
+
+
+def _reason(verdict: Stability) -> str:
+    if not verdict.stable:
+        return "equilibrium (unstable)"
+    return "stable equilibrium" if verdict.hill else f"equilibrium {verdict.label}"
 
 
 def short_springs(m: StackModel, rho: FloatArray) -> tuple[tuple[bool, ...], tuple[bool, ...]]:

@@ -34,7 +34,10 @@ those states returns for *every* damping D of the motion D alpha' = -r
 (Bendixson: every eigenvalue of D^-1 J then has a positive real part; where
 it fails some damping makes the release run away), so a pose called stable
 does not depend on the unknown damping of the mechanism. The tests check both
-directions by releasing perturbations.
+directions by releasing perturbations. Where Hill's condition fails, the
+eigenvalues of the reduced J decide under the model's uniform damping
+(:mod:`tenstack.statics.stability`: such a pose is stable, labelled so, and
+not a snap-through).
 """
 
 from __future__ import annotations
@@ -106,6 +109,9 @@ class EyeletReport:
     events: tuple[EyeletEvent, ...] = ()
     #: a compliant cable's unstretched lengths (2,) (what a winch holds); None: inextensible
     unstretched: FloatArray | None = None
+    #: the stability verdict's label (:attr:`tenstack.statics.stability.Stability.label`):
+    #: whether Hill's criterion holds or only the model's damping makes the pose stable
+    stability: str = "stable"
 
     def to_dict(self) -> dict[str, object]:
         """The JSON keys: ``piece_tensions``, ``wrap_angles``, ``eyelets`` per cable."""
@@ -118,7 +124,8 @@ class EyeletReport:
             "piece_tensions": rows(self.pieces), "wrap_angles": rows(self.wrap),
             "tension_ratios": rows(self.ratio),
             "eyelets": {"left": list(self.states[0]), "right": list(self.states[1])},
-            "eyelet_events": [e.to_dict() for e in self.events]}
+            "eyelet_events": [e.to_dict() for e in self.events],
+            "stability": self.stability}
         if self.unstretched is not None:
             out["unstretched_lengths"] = [float(v) for v in self.unstretched]
         return out
@@ -177,6 +184,11 @@ class FrictionState(State):
     def hessian(self) -> FloatArray:
         """The symmetric part of the (non-symmetric) Jacobian J: the stability test's matrix."""
         return np.asarray(0.5 * (self.jac + self.jac.T))
+
+    def jacobian(self) -> FloatArray:
+        """J itself: its eigenvalues decide stability under the model's damping where
+        Hill's test fails (:func:`tenstack.statics.stability.stability`)."""
+        return self.jac
 
 
 def _sticking(st: FrictionState) -> NDArray[np.bool_]:

@@ -59,6 +59,7 @@ from tenstack.statics.friction_fall import fall_path
 from tenstack.statics.model import Eval, FloatArray, StackModel, evaluate, model
 from tenstack.statics.return_mapping import finished, settle
 from tenstack.statics.solvers import NEWTON_MAXIT, Solved, State
+from tenstack.statics.stability import stability
 
 
 class FrictionControl(ControlMode):
@@ -215,7 +216,7 @@ class FrictionControl(ControlMode):
             self.ey, fs.ev.rho, fs.pieces).sum(axis=1)
         return EyeletReport(fs.lam.copy(), fs.pieces.copy(), fs.chain.phi.copy(),
                             fs.chain.sigma.copy(), eyelet_states(fs), ratio, fs.history,
-                            unstretched)
+                            unstretched, stability(m, fs).label)
 
     def resume(self, m: StackModel, st: State, report: EyeletReport | None,
                u: Command) -> State:

@@ -76,6 +76,12 @@ class State:
             return self.ev.hess
         return np.asarray(self.ev.hess - np.einsum("k,kij->ij", self.mu, self.cev.hess))
 
+    def jacobian(self) -> FloatArray | None:
+        """The Jacobian of the equilibrium residual where it is not symmetric (a
+        non-gradient system, :class:`~tenstack.statics.eyelets.FrictionState`);
+        None for a gradient system, whose Hessian is the whole story."""
+        return None
+
 
 Solved = State | Failure
 

@@ -6,6 +6,21 @@ positive definite. The test is its smallest eigenvalue against
 :func:`tolerance`; every verdict of the package (reported equilibria, the
 rows of a trajectory or a workspace, the continuation, the rest pose) comes
 from :func:`stability`, so near the stability limit they cannot disagree.
+
+A non-gradient system (eyelet friction: :meth:`State.jacobian` is not None)
+has two criteria. Hill's -- the symmetric part of the Jacobian J positive
+definite on the active constraints' tangent space -- is sufficient for every
+damping of the motion D alpha' = -r (:mod:`tenstack.statics.eyelets`); a pose
+that meets it is :data:`STABLE`. Where it fails, the pose can still be stable
+under the model's own damping, uniform viscous damping of the joint angles
+(D = c I, the motion alpha' = -P r(alpha) / c, P the projection onto the
+tangent space): the linearised motion there is z' = -Z^T J Z z / c, so the
+pose is stable where every eigenvalue of the reduced, non-symmetric Z^T J Z
+has a real part above :func:`tolerance` (:data:`DAMPED`: a released
+perturbation returns, but some other damping would make it run away). Only
+where an eigenvalue's real part is at or below it (a divergence, or a
+flutter) is the pose :data:`UNSTABLE`. A gradient system's J is its
+symmetric Hessian: both criteria are the one test there.
 """
 
 from __future__ import annotations
@@ -22,12 +37,28 @@ from tenstack.statics.solvers import State
 STABILITY_RTOL = 1e-12
 
 
+#: The labels of :attr:`Stability.label` (module docstring).
+STABLE = "stable"
+DAMPED = "stable under the model's damping (Hill's criterion not met)"
+UNSTABLE = "unstable"
+
+
 @dataclass(frozen=True)
 class Stability:
-    """The verdict and the smallest eigenvalue of the (reduced) Hessian it rests on."""
+    """The verdict and the smallest eigenvalue of the (reduced) Hessian it rests on;
+    ``hill``: whether Hill's criterion holds (module docstring), ``min_real`` the
+    smallest real part of the reduced Jacobian's eigenvalues where it was needed
+    (Hill's criterion failed on a non-gradient system; NaN otherwise)."""
 
     stable: bool
     min_eigenvalue: float
+    hill: bool = True
+    min_real: float = float("nan")
+
+    @property
+    def label(self) -> str:
+        """:data:`STABLE`, :data:`DAMPED` or :data:`UNSTABLE`."""
+        return UNSTABLE if not self.stable else STABLE if self.hill else DAMPED
 
 
 def tolerance(m: StackModel, tensions: FloatArray) -> float:
@@ -47,13 +78,30 @@ def reduced_hessian(st: State) -> FloatArray:
     (taut cables and contacts alike: a contact locks a direction like a taut cable)."""
     rows = st.rows()
     if not len(rows):
-        return st.ev.hess
+        # the state's own matrix: a friction state's is the symmetric part of its
+        # Jacobian, not the Hessian of Pi with its piece tensions frozen (ev.hess)
+        return st.hessian()
     Z = null_space(rows)
     return np.asarray(Z.T @ st.hessian() @ Z)
 
 
+def reduced_jacobian(st: State) -> FloatArray | None:
+    """Z^T J Z of a non-gradient system (None for a gradient one): its linearised motion
+    under uniform damping on the motions the active constraints allow."""
+    J = st.jacobian()
+    if J is None:
+        return None
+    rows = st.rows()
+    if not len(rows):
+        return np.asarray(J)
+    Z = null_space(rows)
+    return np.asarray(Z.T @ J @ Z)
+
+
 def stability(m: StackModel, st: State) -> Stability:
-    """Stable where the smallest reduced-Hessian eigenvalue exceeds :func:`tolerance`.
+    """Stable where the smallest reduced-Hessian eigenvalue exceeds :func:`tolerance`
+    (Hill's criterion) or, for a non-gradient system, where every eigenvalue of the
+    reduced Jacobian has a real part above it (module docstring).
 
     A stack with no free motion left (0 dof) is rigid: stable, eigenvalue inf.
     """
@@ -61,7 +109,14 @@ def stability(m: StackModel, st: State) -> Stability:
     if h.size == 0:
         return Stability(True, float("inf"))
     w = float(np.linalg.eigvalsh(h)[0])
-    return Stability(w > tolerance(m, st.lam), w)
+    tol = tolerance(m, st.lam)
+    if w > tol:
+        return Stability(True, w)
+    jr = reduced_jacobian(st)
+    if jr is None:
+        return Stability(False, w)
+    re = float(np.linalg.eigvals(jr).real.min())
+    return Stability(re > tol, w, hill=False, min_real=re)
 
 
 def is_stable(m: StackModel, st: State) -> bool:
