@@ -171,3 +171,20 @@ def test_the_damped_label_in_the_json_and_the_table(near_fold, capsys):
     assert d["stable"] and d["stability"] == DAMPED
     assert main(args) == 0
     assert "Hill's criterion not met" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("ea, reel", [(100.0, (0.1, 0.05)), (30.0, (0.3, 0.1))])
+def test_reeling_both_compliant_cables_in_from_rest_starts(ea, reel):
+    # both cables go taut at once at the straight rest pose, where every cone has
+    # width 0: the first step settles with the fresh cables untracked (settle)
+    rest = statics.equilibrium(S_BEND_STACK, tensions=(0.0, 0.0)).lengths
+    lengths = rest - np.array(reel)
+    cab = Cables(0.1, stiffness=ea)
+    eq = statics.equilibrium(S_BEND_STACK, lengths=lengths, cables=cab)
+    assert eq.success and eq.stable, eq.reason
+    assert eq.active == (0, 1) and np.all(eq.friction.pieces > 0)
+    assert statics.kkt_residual(S_BEND_STACK, eq) <= 1e-9
+    ey = Eyelets.build(S_BEND_STACK, cab)
+    ev = evaluate(model(S_BEND_STACK), eq.alphas, eq.friction.pieces, np.zeros(3))
+    assert material(ey, ev.rho, eq.friction.pieces).sum(axis=1) == pytest.approx(lengths,
+                                                                                 abs=1e-12)

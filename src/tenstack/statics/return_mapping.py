@@ -48,7 +48,7 @@ from tenstack.statics.eyelets import (
 )
 from tenstack.statics.failures import Failure, Reason
 from tenstack.statics.model import FloatArray, StackModel, evaluate
-from tenstack.statics.solvers import ACTIVE_SET_ROUNDS, Solved
+from tenstack.statics.solvers import ACTIVE_SET_ROUNDS, Solved, State
 
 #: A slipping eyelet sticks once the length beyond it moves against its slip by this x size.
 SLIDE_RTOL = 1e-12
@@ -56,6 +56,9 @@ SLIDE_RTOL = 1e-12
 CONE_RTOL = 1e-11
 #: A rate of sliding below this fraction of the rates of the pieces' lengths is none.
 RATE_RTOL = 1e-9
+#: A step of the commanded lengths below this x size may settle a cable going taut
+#: untracked (:func:`settle`).
+UNTRACKED_RTOL = 1e-9
 
 
 #: Length control, a cable going taut with friction (module docstring).
@@ -85,7 +88,35 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
 
     ``prev`` is the equilibrium the step starts from: its states are the
     trial, its lengths beyond every eyelet the references of those that stick.
+
+    Length control, a compliant cable going taut in the step: where the states
+    cannot be made consistent, they are sought again without asking that
+    cable's slipping eyelets whether their sliding turned within the step
+    (:func:`_inconsistent`): it was slack at the step's start, its slack spread
+    over the pieces only by assumption (:func:`_taut_from_slack`), so its
+    "sliding over the step" has no history to have turned against. (Reeling
+    both cables in from the straight rest pose: every wrap angle, so every
+    cone, grows from 0 with the step, the cone and that rate contradicted each
+    other at any step length, and the path could not start.) Only then, and
+    only at a step below :data:`UNTRACKED_RTOL` x size, which the
+    continuation's halving reaches only where every longer step failed: a
+    path that settled before is unchanged.
     """
+    first = _settle(m, ey, prev, a0, u, length, maxit, cons, mu, False)
+    short = float(np.abs(u.cables - prev.command).max()) <= UNTRACKED_RTOL * ey.size
+    if isinstance(first, Failure) and short and length and ey.compliance and bool(
+            prev.slack.any()):
+        again = _settle(m, ey, prev, a0, u, length, maxit, cons, mu, True)
+        if isinstance(again, State):
+            return again
+    return first
+
+
+def _settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: Command,
+            length: bool, maxit: int, cons: tuple[Constraint, ...] | None,
+            mu: FloatArray | None, untracked: bool) -> Solved:
+    """:func:`settle`; ``untracked``: a cable gone taut in the step is not asked whether
+    its sliding turned within it."""
     n = m.n
     start = beyond(material(ey, prev.ev.rho, prev.pieces))
     held, sign, winch = prev.held.copy(), prev.sign.copy(), prev.winch.copy()
@@ -94,6 +125,8 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
     mus = prev.mu if mu is None else np.asarray(mu, float)
     active = set(prev.active)
     fresh = np.zeros(2, bool)
+    # length control: a compliant cable gone taut in this step (where ``untracked``)
+    taut_now = np.zeros(2, bool)
     if length:
         dc = u.cables - prev.command
         winch = np.where(dc < 0, SLIP_IN, np.where(dc > 0, SLIP_OUT, winch))
@@ -145,6 +178,7 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
                     active.add(j)
                     if ey.compliance:
                         _taut_from_slack(ey, prev, u, j, start, held, lam)
+                        taut_now[j] = untracked
                 continue
             return res
         assert res.chain is not None
@@ -169,6 +203,7 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
                     lam[add[0], 0] = 0.0
                     if ey.compliance:
                         _taut_from_slack(ey, prev, u, add[0], start, held, lam)
+                        taut_now[add[0]] = untracked
                 continue
         du = Command(u.cables - prev.command, u.force - prev.load[:2],
                      u.moment - float(prev.load[2]))
@@ -176,7 +211,7 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
         # contacts change the rate jumps (a kink the contact halving locates)
         smooth = {c.key for c in res.contacts} == {c.key for c in prev.contacts}
         change = _inconsistent(res, s, start, length, du if by_rate else None,
-                               fresh if smooth else None)
+                               (fresh | taut_now) if smooth else None)
         if change is not None:
             j, e, state, late = change
             turned |= late
