@@ -173,6 +173,22 @@ def test_the_damped_label_in_the_json_and_the_table(near_fold, capsys):
     assert "Hill's criterion not met" in capsys.readouterr().out
 
 
+def test_the_damped_label_in_the_trajectory_csv(near_fold, tmp_path, capsys):
+    import csv
+
+    from tenstack.cli import main
+
+    stem = tmp_path / "tr"
+    assert main(["stack", "trajectory", "--h1", "0.6", "--h2", "0.25", "--h3", "0.7",
+                 "--l1", "1", "--l2", "0.5", "--friction", "0.3", "--from", "0.1728", "0",
+                 "--to", repr(NEAR_FOLD), "0", "--steps", "2", "--out", str(stem),
+                 "--no-figure", "--json"]) == 0
+    capsys.readouterr()
+    rows = list(csv.DictReader(open(f"{stem}.csv")))
+    assert [r["stability"] for r in rows] == [STABLE, DAMPED]
+    assert [r["stable"] for r in rows] == ["1", "1"]
+
+
 @pytest.mark.parametrize("ea, reel", [(100.0, (0.1, 0.05)), (30.0, (0.3, 0.1))])
 def test_reeling_both_compliant_cables_in_from_rest_starts(ea, reel):
     # both cables go taut at once at the straight rest pose, where every cone has
