@@ -35,6 +35,7 @@ segments = [2, 3]
 population = 8
 generations = 2
 seed = 3
+polish = 0
 """
 
 

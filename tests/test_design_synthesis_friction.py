@@ -21,7 +21,7 @@ CABLES = """[cables]
 friction = 0.15
 entry = 10               # deg, the file's angle unit
 """
-SMALL = BASE.replace("[search]", CABLES + "[search]")
+SMALL = BASE.replace("[search]", CABLES + "[search]").replace("polish = 0", "polish = 8")
 
 
 @pytest.fixture(scope="module")

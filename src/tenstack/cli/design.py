@@ -35,12 +35,13 @@ def _front_csv(syn: Any) -> str:
     w.writerow([*VARIABLES, u.label("tension", "force"), "tip_angle [rad]",
                 u.label("compliance", "length") + "/" + (u.symbol("force") or "1"),
                 u.label("margin", "energy"), u.label("length", "length"),
-                u.label("lumen_excess", "length"),
+                u.label("lumen_excess", "length"), "origin",
                 *([u.label("radius_of_curvature", "length")] if radius else [])])
-    for c in syn.front:
+    for c in syn.front:  # origin: polish (the local search's design) or nsga2
         w.writerow([*(f"{v:.17g}" for v in c.x), *(f"{v:.17g}" for v in (
-            c.tension, c.angle, c.compliance, c.margin, c.length, c.lumen,
-            *((c.radius,) if radius else ())))])
+            c.tension, c.angle, c.compliance, c.margin, c.length, c.lumen)),
+            "polish" if c is syn.polished else "nsga2",
+            *((f"{c.radius:.17g}",) if radius else ())])
     return buf.getvalue()
 
 
@@ -63,8 +64,10 @@ def design_cmd(
     tip angle (or radius of curvature) inside a lumen, stable with a margin, holding a
     tip load, with the smallest cable tension (at the actuator, through the eyelet
     friction of the file's [cables] when given): the Pareto front of NSGA-II (pymoo,
-    seeded) over actuator force, compliance, stability margin and length. The chosen
-    design (smallest force) is written as a design file; `tenstack stack equilibrium
+    seeded) over actuator force, compliance, stability margin and length, its
+    smallest-force design then polished by a local constrained search (COBYLA,
+    [optimizer] polish evaluations at most). The chosen design (smallest force) is
+    written as a design file; `tenstack stack equilibrium
     --design STEM.toml --tensions T 0 --tip-force FX FY` re-checks it.
     """
     check_runner(scheduler, workers, timeout)
@@ -92,6 +95,7 @@ def design_cmd(
     summary: dict[str, Any] = {
         "success": syn.success, "evaluations": syn.evaluations, "front": len(syn.front),
         "seeded": syn.seeded, "frictionless_evaluations": syn.plain_evaluations,
+        "polish_evaluations": syn.polish_evaluations, "polished": syn.polished is not None,
         "units": u.to_dict(), "best": best.to_dict() if best is not None else None,
         "nearest": syn.nearest.to_dict() if syn.nearest is not None else None,
         "cables": req.cables.to_table(), "files": written}
@@ -121,7 +125,9 @@ def design_cmd(
         lines.insert(1, ("eyelet friction mu", str(req.cables.friction)))
     seeded = (f" (from the {syn.seeded} of the frictionless front, after "
               f"{syn.plain_evaluations} frictionless ones)" if syn.seeded else "")
-    table(f"{syn.evaluations} designs judged{seeded}, {len(syn.front)} on the Pareto front",
+    polished = f" (+{syn.polish_evaluations} polishing)" if syn.polish_evaluations else ""
+    table(f"{syn.evaluations} designs judged{seeded}, {len(syn.front)} on the Pareto "
+          f"front{polished}",
           ["quantity", "value"],
           [[k, f"{v:.6g}" if isinstance(v, float) else str(v)] for k, v in lines])
     if best is not None:

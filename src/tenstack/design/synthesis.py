@@ -32,8 +32,10 @@ The search is multi-objective -- actuator force, compliance against the tip
 load, stability margin, stack length -- and uses pymoo's NSGA-II: a Pareto
 front in one seeded run, with the requirements as constraints (pymoo's
 constraint domination), where scipy's differential evolution gives one scalar
-optimum per weighting. The chosen design is the Pareto member with the
-smallest actuator force.
+optimum per weighting. The Pareto member with the smallest actuator force is
+then polished by a local constrained search on the force alone
+(:mod:`tenstack.design.polish`, COBYLA, the requirements as constraints), and
+the polished design is the chosen one.
 """
 
 from __future__ import annotations
@@ -296,7 +298,10 @@ class Synthesis:
     design the optimizer judged (for the figure), ``evaluations`` their count;
     ``seeded`` how many frictionless Pareto designs began the search
     (:func:`synthesise`, with friction; their frictionless search's
-    ``plain_evaluations`` more designs were judged for it).
+    ``plain_evaluations`` more designs were judged for it). ``polished``: the design
+    the local search (:mod:`tenstack.design.polish`) found from NSGA-II's pick, with
+    less force, meeting every requirement (then ``best`` and first on ``front``; None:
+    it found none better), after ``polish_evaluations`` more designs judged.
     """
 
     requirements: Requirements
@@ -307,6 +312,8 @@ class Synthesis:
     evaluations: int
     seeded: int = 0
     plain_evaluations: int = 0
+    polished: Candidate | None = None
+    polish_evaluations: int = 0
 
     @property
     def success(self) -> bool:
@@ -337,11 +344,28 @@ def synthesise(req: Requirements, backend: Backend | None = None,
     generations the budget allows found worse ones.
     """
     if req.friction is None:
-        return _search(req, backend, chunk, ())
+        return _polish(_search(req, backend, chunk, ()))
     plain = synthesise(replace(req, cables=Cables()), backend, chunk)
     seeds = tuple(c.x for c in plain.front[:req.optimizer.population])
-    return replace(_search(req, backend, chunk, seeds), seeded=len(seeds),
-                   plain_evaluations=plain.evaluations)
+    return _polish(replace(_search(req, backend, chunk, seeds), seeded=len(seeds),
+                           plain_evaluations=plain.evaluations + plain.polish_evaluations))
+
+
+def _polish(syn: Synthesis) -> Synthesis:
+    """``syn`` with NSGA-II's smallest-force design polished by the local constrained
+    search (:func:`~tenstack.design.polish.polish`, here: its steps are sequential),
+    the polished design first on the front and chosen when it needs less force."""
+    from tenstack.design.polish import polish
+
+    req = syn.requirements
+    if syn.best is None:
+        return syn
+    done = polish(syn.best, lambda x: evaluate(req, x), req, req.search.bounds,
+                  req.optimizer.polish)
+    if not done.improved:
+        return replace(syn, polish_evaluations=done.evaluations)
+    return replace(syn, front=(done.best, *syn.front), best=done.best, polished=done.best,
+                   polish_evaluations=done.evaluations)
 
 
 def _initial(problem: Any, req: Requirements, seeds: tuple[tuple[float, ...], ...]

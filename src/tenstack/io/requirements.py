@@ -88,15 +88,19 @@ class SearchSpace:
 
 @dataclass(frozen=True)
 class Optimizer:
-    """NSGA-II settings: ``population`` x ``generations`` designs, ``seed``."""
+    """NSGA-II settings: ``population`` x ``generations`` designs, ``seed``; then at
+    most ``polish`` evaluations of the local constrained search that polishes the
+    smallest-force design (:mod:`tenstack.design.polish`; 0: none)."""
 
     population: int = 24
     generations: int = 8
     seed: int = 1
+    polish: int = 800
 
     def __post_init__(self) -> None:
         for name, v, lo in (("population", self.population, 4),
-                            ("generations", self.generations, 1), ("seed", self.seed, 0)):
+                            ("generations", self.generations, 1), ("seed", self.seed, 0),
+                            ("polish", self.polish, 0)):
             if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= 100_000:
                 raise ValueError(f"optimizer.{name} must be a whole number in [{lo}, 100000], "
                                  f"got {v!r}")
@@ -213,7 +217,8 @@ def parse_requirements(data: Mapping[str, Any], source: str = "requirements") ->
             raise ValueError(f"{source}: search.{name} must be [lo, hi]")
         kind = _SEARCH_KIND[name]
         bounds.append(tuple(units.value(f"{source}: search.{name}", v, kind) for v in pair))
-    opt = _table(data, "optimizer", source, {"population", "generations", "seed"})
+    opt = _table(data, "optimizer", source, {"population", "generations", "seed",
+                                                  "polish"})
     cables = _cables(data.get("cables"), units, source)
     try:
         return Requirements(vals.get("tip_angle"), vals["lumen_diameter"],

@@ -1,0 +1,149 @@
+"""The local polish of the smallest-force design (issue 12): better, re-checked, near optimal."""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import io
+import json
+import math
+import shlex
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+from tenstack.cli import main
+from tenstack.design.polish import polish
+from tenstack.design.synthesis import evaluate, lumen_excess
+from tenstack.io.designfile import load_design, stack_from_table
+from tenstack.io.requirements import load_requirements
+from tenstack.statics import compliance, equilibrium
+from test_design_synthesis import SMALL as BASE
+
+BUDGET = 80
+#: Two segments, four free variables (h1, h3 and the taper held): the polish converges
+#: within the budget, so its answer can be checked against its neighbourhood.
+SMALL = BASE
+for _old, _new in (("polish = 0", f"polish = {BUDGET}"), ("segments = [2, 3]", "segments = [2, 2]"),
+                   ("h1 = [0.0, 3.0]", "h1 = [1.0, 1.0]"), ("h3 = [0.0, 3.0]", "h3 = [1.0, 1.0]"),
+                   ("lambda = [0.8, 1.0]", "lambda = [0.9, 0.9]")):
+    assert _old in SMALL
+    SMALL = SMALL.replace(_old, _new)
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("design_polish")
+    req = d / "req.toml"
+    req.write_text(SMALL)
+    stem = d / "chosen"
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        assert main(["design", str(req), "--out", str(stem), "--json"]) == 0
+    return req, stem, json.loads(buf.getvalue())
+
+
+@pytest.fixture(scope="module")
+def front(run):
+    with (run[1].parent / f"{run[1].name}_front.csv").open() as f:
+        return list(csv.DictReader(f))
+
+
+def test_polished_design_beats_the_nsga_pick_and_is_marked(front):
+    assert front[0]["origin"] == "polish"
+    assert [r["origin"] for r in front[1:]] == ["nsga2"] * (len(front) - 1)
+    nsga = min(float(r["tension [N]"]) for r in front[1:])
+    assert float(front[0]["tension [N]"]) < nsga
+
+
+def test_polished_design_rechecked_with_its_check_line(run, front, capsys):
+    req_path, stem, summary = run
+    req = load_requirements(req_path)
+    design_file = str(stem.with_suffix(".toml"))
+    tension = float(front[0]["tension [N]"])
+    assert summary["polished"] and summary["best"]["tension"] == tension
+    assert 0 < summary["polish_evaluations"] <= BUDGET
+    check = summary["check"]
+    assert f"--tensions {tension!r} 0" in check
+    capsys.readouterr()
+    assert main([*shlex.split(check)[1:], "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["success"] and out["stable"] and out["feasible"]
+    assert abs(abs(out["tip"][2]) - req.tip_angle) <= 1e-9
+    assert out["min_eigenvalue"] >= req.min_margin
+    design = load_design(design_file)
+    stack = stack_from_table(design.segment, design.springs, design.extra["stack"])
+    assert lumen_excess(stack, out["alphas"], out["tip"], req.lumen_diameter) <= 0
+    eq = equilibrium(stack, tensions=(tension, 0.0), tip_force=req.tip_load)
+    np.testing.assert_allclose(eq.alphas, out["alphas"], rtol=0, atol=1e-12)
+    c = compliance(stack, eq).compliance[:2, :2]
+    assert 1.0 / np.linalg.norm(c, 2) >= req.min_stiffness
+
+
+def test_no_design_near_the_polished_one_does_clearly_better(run, front):
+    """A brute-force neighbourhood: each free variable moved by +-2 % of its range
+    (clipped to the box); none that meets every requirement needs 1 % less force."""
+    req = load_requirements(run[0])
+    names = list(front[0])[:8]
+    x = np.array([float(front[0][n]) for n in names])
+    tension = float(front[0]["tension [N]"])
+    b = np.array(req.search.bounds)
+    free = [i for i in range(7) if b[i, 1] > b[i, 0]]
+    steps = []
+    for i in free:
+        for s in (-1, 1):
+            e = np.zeros(8)
+            e[i] = s
+            steps.append(e)
+    met = 0
+    for e in steps:
+        y = np.clip(x + 0.02 * e * (b[:, 1] - b[:, 0]), b[:, 0], b[:, 1])
+        c = evaluate(req, y)
+        if c.meets:
+            met += 1
+            assert c.tension >= tension * (1 - 1e-2), (y, c.tension)
+    assert met > 0  # the check is not empty
+
+
+@dataclass(frozen=True)
+class _Toy:
+    """An analytic 'design': force 1 + |x - (0.3, 0.6)|^2, required x0 + x1 >= 1.2."""
+
+    x: tuple[float, ...]
+
+    @property
+    def tension(self) -> float:
+        return 1.0 + (self.x[0] - 0.3) ** 2 + (self.x[1] - 0.6) ** 2
+
+    @property
+    def meets(self) -> bool:
+        return self.violations(None)[0] <= 0
+
+    def violations(self, req: object, /) -> tuple[float, float, float, float]:
+        return (1.2 - self.x[0] - self.x[1], -1.0, -1.0, -1.0)
+
+
+def test_polish_reaches_a_known_constrained_minimum():
+    count = []
+
+    def judge(x):
+        count.append(x)
+        return _Toy(x)
+
+    bounds = [(0.0, 1.0), (0.0, 1.0), (3.0, 3.0)]
+    done = polish(_Toy((0.9, 0.9, 3.0)), judge, None, bounds, 200)
+    assert done.improved and done.best.meets and done.evaluations == len(set(count)) <= 200
+    # the minimum is the projection of (0.3, 0.6) on x0 + x1 = 1.2: (0.45, 0.75), 1.045
+    assert done.best.tension == pytest.approx(1.045, abs=1e-6)
+    np.testing.assert_allclose(done.best.x, (0.45, 0.75, 3.0), atol=1e-3)
+    assert polish(_Toy((0.9, 0.9, 3.0)), judge, None, bounds, 200) == done  # deterministic
+
+
+def test_polish_keeps_its_budget_and_never_returns_a_failing_design():
+    bounds = [(0.0, 1.0), (0.0, 1.0), (3.0, 3.0)]
+    short = polish(_Toy((0.9, 0.9, 3.0)), _Toy, None, bounds, 5)
+    assert short.evaluations == 5 and short.best.meets
+    bad = _Toy((0.1, 0.1, 3.0))  # does not meet: nothing to polish
+    assert polish(bad, _Toy, None, bounds, 50).best is bad
+    assert math.isfinite(short.best.tension)
