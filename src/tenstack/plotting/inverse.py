@@ -79,7 +79,8 @@ def design_figure(stack: Stack, syn: Synthesis) -> Figure:
             fig.colorbar(sc, ax=ax, label=units.label("stability margin", "energy"))
         if syn.best is not None:
             ax.scatter([syn.best.tension], [syn.best.compliance], s=80, facecolors="none",
-                       edgecolors=style.UNSTABLE_COLOR, label="chosen")
+                       edgecolors=style.UNSTABLE_COLOR,
+                       label="chosen (polished)" if syn.polished is syn.best else "chosen")
         ax.set_xlabel(units.label("actuator tension", "force"))
         ax.set_ylabel(units.label("tip compliance", "length") + " per " + (
             units.symbol("force") or "unit force"))
