@@ -3,7 +3,8 @@
 NSGA-II (:mod:`tenstack.design.synthesis`) spreads its few generations over a
 four-objective front, so its smallest actuator force is far from the constrained
 minimum (examples/colon.toml: 6.13 N after 8 generations, 2.39 N after 35, still
-falling). :func:`polish` finishes that one objective locally:
+falling; polished after 8, 0.711 N in 680 more evaluations). :func:`polish` finishes
+that one objective locally:
 
     min tau*(x)  subject to  every requirement's violation g_i(x) <= 0,  lo <= x <= hi,
 
