@@ -25,7 +25,8 @@ BUDGET = 80
 #: Two segments, four free variables (h1, h3 and the taper held): the polish converges
 #: within the budget, so its answer can be checked against its neighbourhood.
 SMALL = BASE
-for _old, _new in (("polish = 0", f"polish = {BUDGET}"), ("segments = [2, 3]", "segments = [2, 2]"),
+for _old, _new in (("polish = 0", f"polish = {BUDGET}"),
+                   ("segments = [2, 3]", "segments = [2, 2]"),
                    ("h1 = [0.0, 3.0]", "h1 = [1.0, 1.0]"), ("h3 = [0.0, 3.0]", "h3 = [1.0, 1.0]"),
                    ("lambda = [0.8, 1.0]", "lambda = [0.9, 0.9]")):
     assert _old in SMALL
@@ -147,3 +148,12 @@ def test_polish_keeps_its_budget_and_never_returns_a_failing_design():
     bad = _Toy((0.1, 0.1, 3.0))  # does not meet: nothing to polish
     assert polish(bad, _Toy, None, bounds, 50).best is bad
     assert math.isfinite(short.best.tension)
+
+
+def test_bad_polish_budget_is_one_line(tmp_path, capsys):
+    path = tmp_path / "r.toml"
+    path.write_text(SMALL.replace(f"polish = {BUDGET}", "polish = -1"))
+    assert main(["design", str(path), "--out", str(tmp_path / "x")]) == 2
+    err = capsys.readouterr().err
+    assert "optimizer.polish must be a whole number in [0, 100000]" in err
+    assert err.count("\n") == 1 and not list(tmp_path.glob("x*"))
