@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -37,6 +41,20 @@ generations = 2
 seed = 3
 polish = 0
 """
+
+
+def design_once(tmp_path_factory: pytest.TempPathFactory, name: str, text: str
+                ) -> tuple[Path, Path, dict[str, object]]:
+    """``tenstack design`` once on the requirement file ``text``: its path, the
+    output stem and the JSON summary (shared by the design test files)."""
+    d = tmp_path_factory.mktemp(name)
+    req = d / "req.toml"
+    req.write_text(text)
+    stem = d / "chosen"
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        assert main(["design", str(req), "--out", str(stem), "--json"]) == 0
+    return req, stem, json.loads(buf.getvalue())
 
 
 @pytest.fixture(scope="module")

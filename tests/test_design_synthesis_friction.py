@@ -16,6 +16,7 @@ from tenstack.model.cables import Cables
 from tenstack.statics import equilibrium
 from tenstack.statics.friction_compliance import friction_compliance
 from test_design_synthesis import SMALL as BASE
+from test_design_synthesis import design_once
 
 CABLES = """[cables]
 friction = 0.15
@@ -26,11 +27,7 @@ SMALL = BASE.replace("[search]", CABLES + "[search]").replace("polish = 0", "pol
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
-    d = tmp_path_factory.mktemp("design_friction")
-    req = d / "req.toml"
-    req.write_text(SMALL)
-    stem = d / "chosen"
-    assert main(["design", str(req), "--out", str(stem), "--json"]) == 0
+    req, stem, _summary = design_once(tmp_path_factory, "design_friction", SMALL)
     return req, stem
 
 

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import contextlib
 import csv
-import io
 import json
 import math
 import shlex
@@ -20,6 +18,7 @@ from tenstack.io.designfile import load_design, stack_from_table
 from tenstack.io.requirements import load_requirements
 from tenstack.statics import compliance, equilibrium
 from test_design_synthesis import SMALL as BASE
+from test_design_synthesis import design_once
 
 BUDGET = 80
 #: Two segments, four free variables (h1, h3 and the taper held): the polish converges
@@ -35,14 +34,7 @@ for _old, _new in (("polish = 0", f"polish = {BUDGET}"),
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
-    d = tmp_path_factory.mktemp("design_polish")
-    req = d / "req.toml"
-    req.write_text(SMALL)
-    stem = d / "chosen"
-    buf = io.StringIO()
-    with contextlib.redirect_stdout(buf):
-        assert main(["design", str(req), "--out", str(stem), "--json"]) == 0
-    return req, stem, json.loads(buf.getvalue())
+    return design_once(tmp_path_factory, "design_polish", SMALL)
 
 
 @pytest.fixture(scope="module")

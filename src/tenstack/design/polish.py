@@ -122,7 +122,9 @@ def polish(start: C, judge: Callable[[tuple[float, ...]], C], req: object,
         try:
             minimize(objective, u, method="COBYLA", bounds=[(0.0, 1.0)] * int(free.sum()),
                      constraints=[{"type": "ineq", "fun": slack}],
-                     options={"rhobeg": rho, "maxiter": budget})
+                     # COBYLA wants at least n + 2 evaluations; the budget itself is
+                     # kept by ``judged`` (it ends the run when spent)
+                     options={"rhobeg": rho, "maxiter": max(budget, int(free.sum()) + 2)})
         except _Spent:
             break
         if best.tension > before * (1.0 - GAIN):
