@@ -485,3 +485,47 @@ def test_potential_takes_angles_and_tensions_of_any_shape_holding_their_values()
                 potential(STACK, a, [tau], [force])):
         assert got[0] == want[0]
         np.testing.assert_array_equal(got[1], want[1])
+
+
+def test_critical_load_reports_its_command_and_the_default_max_load_scales_with_k():
+    """The equilibria a critical load reports hold the command it was given (the
+    tensions, not a multiple of them: the ramp moves the load only; their residual
+    is taken at that command), just before
+    and just past the critical load; the default max_load is 100 k_max x size for
+    any k (a stack with k = 2: the ramp and its bisection are those of that value)."""
+    critical = _critical()
+    after = critical.after
+    assert after is not None
+    # each is an equilibrium of the command it reports: the tensions given, its load
+    for eq in (critical.equilibrium, after):
+        assert eq.residual < 1e-9
+        assert eq.tensions == pytest.approx((0.3, 0.0), abs=0.0)
+    # one bisection tolerance past it: STEP_PAST x rtol x max_load beyond, no more
+    m = model(GOOD3)
+    past = -after.tip_force[1] - critical.load
+    assert 0.0 < past <= 10 * 1e-12 * 100.0 * m.stiffness * m.size
+    # in length control the reported equilibria say the lengths they hold
+    bent = statics.equilibrium(GOOD3, tensions=(0.3, 0.0))
+    lengths = (float(bent.lengths[0]), float(bent.lengths[1]) + 0.5)  # right slack
+    held = statics.critical_load(GOOD3, lengths=lengths)
+    assert held.success and held.after is not None
+    for eq in (held.equilibrium, held.after):
+        assert tuple(eq.commanded) == lengths
+    stiff = Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3, Springs(2.0, 2.0))
+    ms = model(stiff)
+    default = statics.critical_load(stiff, tensions=(0.6, 0.0))
+    given = statics.critical_load(stiff, tensions=(0.6, 0.0),
+                                  max_load=100.0 * ms.stiffness * ms.size)
+    assert default.success and given.load == default.load
+
+
+def test_critical_load_failures_keep_their_shape():
+    """Without an equilibrium, or stable up to max_load: success is False (a bool),
+    the wrench three NaNs, the direction the normalised one asked for."""
+    none = statics.critical_load(GOOD3, lengths=(1.5, 1.5), direction=(0.0, -3.0))
+    held = statics.critical_load(GOOD3, tensions=(0.3, 0.0), max_load=0.05,
+                                 direction=(0.0, -3.0))
+    for crit in (none, held):
+        assert crit.success is False
+        assert len(crit.wrench) == 3 and all(math.isnan(v) for v in crit.wrench)
+        assert crit.direction == (0.0, -1.0, 0.0)
