@@ -60,7 +60,7 @@ def _contact_lines(f: dict[str, Any], u: Units = DIMENSIONLESS) -> list[str]:
     """alpha_contact and the usable range for people (radians and degrees; lengths in
     the design file's unit when it has one)."""
     rad, degree = angle_cells(f["alpha_contact"])
-    unit = "" if u.dimensionless else " " + u.symbol("length")
+    unit = u.suffix("length")
     if f["contact_bodies"]:
         (x, y), (b1, b2) = f["contact_point"], f["contact_bodies"]
         where = f"{b1} and {b2} touch: {f['contact_feature']}, at ({x:.6g}, {y:.6g}){unit}"
@@ -216,14 +216,12 @@ def kinematics_cmd(
         table(f"Points at alpha = {a!r} rad ({math.degrees(a):.10g} deg), eqs. 2-5",
               ["point", u.label("x", "length"), u.label("y", "length")],
               [[k, f"{v[0]:.15g}", f"{v[1]:.15g}"] for k, v in out["points"].items()])
+        unit = u.suffix("length")
         for k in ("rho1", "rho2", "drho1", "drho2"):  # d rho / d alpha: a length per rad
-            typer.echo(f"{k} = {out[k]:.15g}" if u.dimensionless else
-                       f"{k} = {out[k]:.15g} {u.symbol('length')}" + ("/rad" if k[0] == "d"
-                                                                     else ""))
+            typer.echo(f"{k} = {out[k]:.15g}{unit}" + ("/rad" if unit and k[0] == "d" else ""))
         rad, degree = angle_cells(contact.alpha)
         verdict = "feasible" if out["feasible"] else "not feasible (the bodies pass through " \
             "each other)"
-        unit = "" if u.dimensionless else " " + u.symbol("length")
         typer.echo(f"{verdict}: |alpha| {'<=' if out['feasible'] else '>'} alpha_contact = "
                    f"{rad} rad = {degree} deg (clearance {design_.clearance:g}{unit})")
         typer.echo(f"gap = {gap.gap:.15g}{unit} ({' and '.join(out['gap_bodies'])}: "
@@ -242,7 +240,7 @@ def kinematics_cmd(
         emit_json(out | units_json(u))
         return
     if not sols:
-        unit = "" if u.dimensionless else " " + u.symbol("length")
+        unit = u.suffix("length")
         typer.echo(f"rho{loop} = {length!r}{unit} cannot be reached: no pose gives it")
         return
     rows = []
@@ -250,7 +248,7 @@ def kinematics_cmd(
         rad, degree = angle_cells(s.alpha)
         rows.append([degree if deg else rad, rad if deg else degree,
                      "yes" if s.singular else "no"])
-    table(f"Poses with rho{loop} = {length!r}{'' if u.dimensionless else ' ' + u.symbol('length')}"
+    table(f"Poses with rho{loop} = {length!r}{u.suffix('length')}"
           " (direct kinematics)",
           ["alpha [deg]" if deg else "alpha [rad]", "alpha [rad]" if deg else "alpha [deg]",
            "singular (double)"], rows)

@@ -541,7 +541,7 @@ def load_cmd(
         wrench = "Fx, Fy, M" if u.dimensionless else \
             f"Fx, Fy [{u.symbol('force')}], M [{u.symbol('energy')}]"
         typer.echo(f"critical load along ({', '.join(f'{v:.4g}' for v in crit.direction)}): "
-                   f"{crit.load:.10g}{'' if u.dimensionless else ' ' + u.symbol('force')}"
+                   f"{crit.load:.10g}{u.suffix('force')}"
                    f"  (wrench {wrench} = "
                    f"{', '.join(f'{v:.6g}' for v in crit.wrench)})")
         typer.echo("  at alphas " + ", ".join(f"{v:.6g}" for v in crit.equilibrium.alphas)

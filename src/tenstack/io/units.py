@@ -77,6 +77,11 @@ class Units:
         s = self.symbol(kind)
         return f"{text} [{s}]" if s else text
 
+    def suffix(self, kind: Kind) -> str:
+        """`` unit`` to follow a printed value (``""`` if unitless)."""
+        s = self.symbol(kind)
+        return f" {s}" if s else ""
+
     def to_dict(self) -> dict[str, str]:
         return {"length": self.length or "1", "force": self.force or "1", "angle": "rad",
                 "stiffness": self.symbol("stiffness") or "1",

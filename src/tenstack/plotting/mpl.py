@@ -447,8 +447,8 @@ def hysteresis_figure(loop: HysteresisLoop, units: Units | None = None) -> Figur
                     label="unloading")
             ax.set_xlabel(u.label(f"{loop.cable} cable {label}", kind))
             ax.set_ylabel(name)
-        energy = "" if u.dimensionless else " " + u.symbol("energy")
-        length = "" if u.dimensionless else " " + u.symbol("length")
+        energy = u.suffix("energy")
+        length = u.suffix("length")
         axes[0].set_title(f"width {loop.width_angle:.4g} rad, dissipated "
                           f"{loop.total_dissipated:.4g}{energy}")
         axes[1].set_title(f"tip position (width {loop.width_position:.4g}{length})")
