@@ -73,29 +73,29 @@ def null_space(rows: FloatArray) -> FloatArray:
     return np.asarray(q[:, len(rows):])
 
 
-def reduced_hessian(st: State) -> FloatArray:
-    """Z^T H Z: the Hessian of the Lagrangian on the motions the active constraints allow
-    (taut cables and contacts alike: a contact locks a direction like a taut cable)."""
+def _on_tangent_space(st: State, M: FloatArray) -> FloatArray:
+    """Z^T M Z, Z a basis of the motions the active constraints allow (M itself when
+    there are none)."""
     rows = st.rows()
     if not len(rows):
-        # the state's own matrix: a friction state's is the symmetric part of its
-        # Jacobian, not the Hessian of Pi with its piece tensions frozen (ev.hess)
-        return st.hessian()
+        return np.asarray(M)
     Z = null_space(rows)
-    return np.asarray(Z.T @ st.hessian() @ Z)
+    return np.asarray(Z.T @ M @ Z)
+
+
+def reduced_hessian(st: State) -> FloatArray:
+    """Z^T H Z: the Hessian of the Lagrangian on the motions the active constraints allow
+    (taut cables and contacts alike: a contact locks a direction like a taut cable).
+    H is the state's own matrix: a friction state's is the symmetric part of its
+    Jacobian, not the Hessian of Pi with its piece tensions frozen (ev.hess)."""
+    return _on_tangent_space(st, st.hessian())
 
 
 def reduced_jacobian(st: State) -> FloatArray | None:
     """Z^T J Z of a non-gradient system (None for a gradient one): its linearised motion
     under uniform damping on the motions the active constraints allow."""
     J = st.jacobian()
-    if J is None:
-        return None
-    rows = st.rows()
-    if not len(rows):
-        return np.asarray(J)
-    Z = null_space(rows)
-    return np.asarray(Z.T @ J @ Z)
+    return None if J is None else _on_tangent_space(st, J)
 
 
 def stability(m: StackModel, st: State) -> Stability:
