@@ -530,13 +530,13 @@ def load_cmd(
     motion = [u.label("x", "length"), u.label("y", "length"), "theta" if u.dimensionless
               else "theta [rad]"]
     load = [u.label("Fx", "force"), u.label("Fy", "force"), u.label("M", "energy")]
-    names = ["x", "y", "theta"] if u.dimensionless else motion
     table("Tip compliance C: d(x, y, theta) = C d(Fx, Fy, M)", ["", *load],
-          [[names[i], *(f"{v:.6g}" for v in comp.compliance[i])] for i in range(3)])
+          [[motion[i], *(f"{v:.6g}" for v in comp.compliance[i])] for i in range(3)])
+    # K's rows are loads (the dimensionless table has always named them x, y, theta)
+    rows_k = motion if u.dimensionless else load
     table("Tip stiffness K = C^-1" + ("" if comp.rank == 3 else " (pseudo-inverse)"),
-          ["", *(["x", "y", "theta"] if u.dimensionless else motion)],
-          [[(names if u.dimensionless else load)[i], *(f"{v:.6g}" for v in comp.stiffness[i])]
-           for i in range(3)])
+          ["", *motion],
+          [[rows_k[i], *(f"{v:.6g}" for v in comp.stiffness[i])] for i in range(3)])
     if crit.success:
         wrench = "Fx, Fy, M" if u.dimensionless else \
             f"Fx, Fy [{u.symbol('force')}], M [{u.symbol('energy')}]"
