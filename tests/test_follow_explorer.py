@@ -38,9 +38,10 @@ def test_path_view_follows_and_animates_a_reachable_path():
     stack = Stack.regular(design.segment, 3, design.springs)
     us = np.linspace([0.3, 0.0], [1.5, 0.3], 4)
     pts = np.array([equilibrium(stack, tensions=u).tip[:2] for u in us])
-    view = path_view(design, 3, "tension", pts)
+    view = path_view(design, 3, "tension", pts, mu=0.0)
     assert view.success, view.status
     assert view.status.startswith("4 of 4 points on the path")
+    assert view.eyelets == () and "μ" not in view.status  # mu = 0: the frictionless follow
     assert len(view.figure.frames) == 4
     assert view.figure.layout.updatemenus[0].buttons[0].label == "play"
 

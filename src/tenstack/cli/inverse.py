@@ -198,8 +198,8 @@ def _follow_csv(stack: Any, res: Any, units: Units) -> str:
                      float(res.distance[k]), bool(res.on_path[k]), bool(res.stable[k]),
                      bool(res.feasible[k])])
         if res.friction:
-            rows[-1] += [*eyelet_cells(stack, res.friction[k]), "; ".join(
-                f"{e.cable} {e.where} {e.before}->{e.after}" for e in res.eyelet_events[k])]
+            rows[-1] += [*eyelet_cells(stack, res.friction[k]),
+                         "; ".join(e.label for e in res.eyelet_events[k])]
     return _csv(header, rows)
 
 

@@ -37,6 +37,7 @@ from tenstack.explorer.controls import (
     controls_from_design,
     parse_upload,
 )
+from tenstack.explorer.hysteresis import slider_mu
 from tenstack.explorer.ids import BOX, ID, NOTE, ROW, SLIDER, SLIDER_KEYS
 from tenstack.explorer.layout import badge_class, verdict_class
 from tenstack.explorer.sliders import clamp, number, row_style, typed_value
@@ -166,6 +167,7 @@ def _design_file(app: dash.Dash) -> None:
               "segments": Output(SLIDER["segments"], "value"),
               "clearance": Output(SLIDER["clearance"], "value"),
               "spring_law": Output(ID.spring_law, "value"),
+              "mu": Output(ID.friction_mu, "value"),
               "status": Output(ID.file_status, "children", allow_duplicate=True)}
 
     @app.callback(output=loaded, inputs={"contents": Input(ID.upload_design, "contents")},
@@ -183,10 +185,17 @@ def _design_file(app: dash.Dash) -> None:
         # the file's values as they are (a slider shows one beyond its range at its
         # end), but the segments, which cap the work (MAX_SEGMENTS)
         segments = int(clamp("segments", c.segments))
-        note = "" if segments == c.segments else \
-            f" (segments clamped to {segments}: the file asks for {c.segments})"
+        notes = [] if segments == c.segments else \
+            [f"segments clamped to {segments}: the file asks for {c.segments}"]
+        # the file's [cables] friction sets the mu of the loop and of the tip path
+        mu, mu_note = slider_mu(c.friction)
+        notes += [mu_note] if mu_note else []
+        if c.friction is None and "cables" in design.extra:
+            notes.append("the μ slider takes one friction, not the file's one per eyelet")
+        note = f" ({'; '.join(notes)})" if notes else ""
         return {**{n: getattr(c, n) for n in numbers}, "plate_mode": mode,
                 "segments": segments, "clearance": c.clearance, "spring_law": c.spring_law,
+                "mu": dash.no_update if c.friction is None else mu,
                 "status": f"loaded {name[:100]}{note}"}
 
 

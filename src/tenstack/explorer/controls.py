@@ -47,6 +47,7 @@ from tenstack.io.designfile import (
     stack_from_table,
 )
 from tenstack.io.textfile import MAX_FILE_BYTES
+from tenstack.model.cables import cables_from_table
 from tenstack.model.segment import PARAMETERS, Segment
 from tenstack.model.springs import SPRING_LAWS, Springs
 from tenstack.model.stack import MAX_LOAD, Stack
@@ -97,6 +98,7 @@ CONTROL_IDS: Mapping[str, str] = MappingProxyType({
     "map_x": ID.map_x,
     "map_y": ID.map_y,
     "map_resolution": ID.map_resolution,
+    "friction": ID.friction_mu,
 })
 
 
@@ -151,6 +153,9 @@ class Controls(SegmentControls):
     segments: int = 3
     clearance: float = 0.0
     spring_law: str = "linear"
+    #: the eyelet friction of a design file's ``[cables]`` (:func:`design_friction`);
+    #: None: the file says none (the friction panel keeps its own mu)
+    friction: float | None = None
 
     @classmethod
     def parse(cls, values: Mapping[str, Raw]) -> Self:
@@ -203,7 +208,19 @@ def controls_from_design(design: Design, alpha_deg: float = 0.0,
     return Controls(h1=s.h1, h2=s.h2, h3=s.h3, l1=s.l1, l2=s.l2, lam=s.taper,
                     plate_mode=plate_mode, k1=k.k1, k2=k.k2, free_length_ratio=float(ratio),
                     alpha_deg=alpha_deg, segments=segments, clearance=design.clearance,
-                    spring_law=k.law)
+                    spring_law=k.law, friction=design_friction(design))
+
+
+def design_friction(design: Design) -> float | None:
+    """The one eyelet friction coefficient of the design's ``[cables]`` table (0 if the
+    table gives none; a list of equal values is one), or None: no table, or a list of
+    differing values (the friction panel takes one mu)."""
+    if "cables" not in design.extra:
+        return None
+    mu = cables_from_table(design.extra["cables"]).friction
+    if isinstance(mu, tuple):
+        return mu[0] if len(set(mu)) == 1 else None
+    return mu
 
 
 @dataclass(frozen=True)

@@ -21,6 +21,8 @@ if TYPE_CHECKING:
 
 #: The mu slider: 0 .. MU_MAX in steps of MU_STEP (0: the paper's frictionless eyelets).
 MU_MAX, MU_STEP = 0.5, 0.01
+#: The slider's start where the design file gives no friction (a loop worth looking at).
+MU_START = 0.1
 #: Commands of the cycle each way.
 LOOP_STEPS = 41
 
@@ -45,6 +47,17 @@ def parse_mu(value: object) -> float:
     if not 0.0 <= mu <= MU_MAX:
         raise ValueError(f"friction must lie in [0, {MU_MAX}], got {value!r}")
     return mu
+
+
+def slider_mu(friction: float | None) -> tuple[float, str]:
+    """(the slider's value, a note) for a design's friction (None: it gives none, the
+    slider starts at :data:`MU_START`); one beyond :data:`MU_MAX` is clamped, and the
+    note says so."""
+    if friction is None:
+        return MU_START, ""
+    if friction > MU_MAX:
+        return MU_MAX, f"friction μ clamped to {MU_MAX:g}: the design asks for {friction:g}"
+    return friction, ""
 
 
 def hysteresis_view(design: Design, segments: int, mu: float) -> HysteresisView:

@@ -74,6 +74,7 @@ class PageIds:
     path_text: str = "path-text"
     path_follow: str = "path-follow"
     path_status: str = "path-status"
+    path_eyelets: str = "path-eyelets"
     path_graph: str = "path-graph"
 
 

@@ -211,14 +211,17 @@ def _stack_card(start: Controls) -> html.Div:
                  id=ID.stack_card)
 
 
-def _hysteresis_card() -> html.Div:
-    """Eyelet friction: the mu slider and the loop (:mod:`tenstack.explorer.hysteresis`)."""
-    from tenstack.explorer.hysteresis import MU_MAX, MU_STEP
+def _hysteresis_card(start: Controls) -> html.Div:
+    """Eyelet friction: the mu slider (at the design's ``[cables]`` friction, if it gives
+    one) and the loop (:mod:`tenstack.explorer.hysteresis`)."""
+    from tenstack.explorer.hysteresis import MU_MAX, MU_STEP, slider_mu
 
+    mu, note = slider_mu(start.friction)
     return _card("Eyelet friction: hysteresis of a tension cycle",
-                 html.Label("friction μ", className="ts-label"),
-                 dcc.Slider(id=ID.friction_mu, min=0.0, max=MU_MAX, step=MU_STEP, value=0.1,
+                 html.Label("friction μ (the tip path's too)", className="ts-label"),
+                 dcc.Slider(id=ID.friction_mu, min=0.0, max=MU_MAX, step=MU_STEP, value=mu,
                             marks=None, tooltip={"placement": "bottom"}),
+                 html.Div(note, className="ts-status"),
                  dcc.Graph(id=ID.hysteresis_graph, config=GRAPH_CONFIG,
                            style={"height": "360px"}),
                  html.Div(id=ID.hysteresis_readout, className="ts-readout"))
@@ -237,7 +240,7 @@ def page(start: Controls) -> html.Div:
                      className="ts-side"),
             html.Div([_result_card(), _segment_card(start),
                       html.Div([_map_card(), _stack_card(start)], className="ts-grid"),
-                      _hysteresis_card(), path_card()],
+                      _hysteresis_card(start), path_card()],
                      className="ts-side"),
         ]),
     ])

@@ -9,6 +9,16 @@ missed marked, and the events (the path leaving the reachable set, a
 snap-through, contacts) listed. The work is capped: at most
 :data:`MAX_PATH_POINTS` points, a seed grid of :data:`SEED_GRID` x
 :data:`SEED_GRID`.
+
+With eyelet friction -- the friction panel's mu
+(:mod:`tenstack.explorer.hysteresis`), which a loaded design file's
+``[cables]`` friction sets -- the path is one drive through the eyelets,
+their stick and slip carried from row to row (the ``cables`` of
+:func:`~tenstack.statics.follow.follow_path`, as ``tenstack stack follow
+--friction`` follows it), and the card lists every row's eyelet states and the
+stick/slip changes on the way to it (the CSV's ``eyelets_left``,
+``eyelets_right`` and ``eyelet_events``). At mu = 0 the follow is the
+frictionless one, the card as without friction.
 """
 
 from __future__ import annotations
@@ -30,6 +40,7 @@ from tenstack.explorer.controls import (
     Raw,
     StackCommand,
 )
+from tenstack.explorer.hysteresis import parse_mu
 from tenstack.explorer.ids import ID
 
 if TYPE_CHECKING:
@@ -37,6 +48,7 @@ if TYPE_CHECKING:
 
     from tenstack.io.designfile import Design
     from tenstack.statics import Mode
+    from tenstack.statics.follow import PathFollow
 
 #: The most path points one follow takes (each is a Newton solve on the page's request).
 MAX_PATH_POINTS = 60
@@ -76,13 +88,18 @@ class PathView:
     figure: go.Figure
     status: str
     success: bool
+    #: with friction, a line per row: its eyelet states, left / right (base first, '|'
+    #: between eyelets), and the eyelet events on the way to it; empty without friction
+    eyelets: tuple[str, ...] = ()
 
 
-def path_view(design: Design, segments: int, mode: str, points: NDArray[np.float64]
-              ) -> PathView:
-    """Follow ``points`` with the page's stack and animate the result."""
+def path_view(design: Design, segments: int, mode: str, points: NDArray[np.float64],
+              mu: float = 0.0) -> PathView:
+    """Follow ``points`` with the page's stack, its eyelets' friction ``mu`` (0: the
+    paper's frictionless eyelets), and animate the result."""
     import plotly.graph_objects as go
 
+    from tenstack.model.cables import Cables
     from tenstack.model.stack import Stack
     from tenstack.plotting import plotly as pp
     from tenstack.statics.follow import follow_path
@@ -90,7 +107,8 @@ def path_view(design: Design, segments: int, mode: str, points: NDArray[np.float
 
     stack = Stack.regular(design.segment, int(segments), design.springs)
     md: Mode = "tension" if mode == "tension" else "length"
-    res = follow_path(stack, points, md, grid=reach_grid(stack, md, points=SEED_GRID))
+    res = follow_path(stack, points, md, grid=reach_grid(stack, md, points=SEED_GRID),
+                      cables=Cables(mu) if mu > 0 else None)
     good = [k for k in range(len(points)) if np.all(np.isfinite(res.alphas[k]))]
     first = res.alphas[good[0]] if good else np.zeros(stack.n)
     fig = pp.stack_figure(stack, first, tip_path=res.tips[good, :2] if good else None,
@@ -113,10 +131,26 @@ def path_view(design: Design, segments: int, mode: str, points: NDArray[np.float
         sliders=[{"steps": [{"label": str(k), "method": "animate",
                              "args": [[str(k)], {"mode": "immediate"}]} for k in good],
                   "currentvalue": {"prefix": "path point "}}])
-    events = "; ".join(f"row {e.row}: {e.kind}" for e in res.events)
+    # the eyelet events are the rows' lines (the status would repeat "eyelet" per event)
+    events = "; ".join(f"row {e.row}: {e.kind}" for e in res.events if e.kind != "eyelet")
     status = (f"{int(res.on_path.sum())} of {len(points)} points on the path "
               f"(largest distance {res.max_distance:.3g})" + (f"; {events}" if events else ""))
-    return PathView(fig, status, res.success)
+    if mu > 0:
+        status += f"; eyelet friction μ = {mu:.3g}"
+    return PathView(fig, status, res.success, eyelet_lines(res))
+
+
+def eyelet_lines(res: PathFollow) -> tuple[str, ...]:
+    """A line per followed row with friction: "row k: left S|S|S, right S|S|S; events"
+    (the cells of ``tenstack stack follow --friction``'s CSV); () without friction."""
+    lines = []
+    for k, report in enumerate(res.friction):
+        if report is None:
+            continue
+        changes = "; ".join(e.label for e in res.eyelet_events[k])
+        lines.append(f"row {k}: left {'|'.join(report.states[0])}, right "
+                     f"{'|'.join(report.states[1])}" + (f"; {changes}" if changes else ""))
+    return tuple(lines)
 
 
 def path_card() -> html.Div:
@@ -124,12 +158,14 @@ def path_card() -> html.Div:
     from tenstack.explorer.layout import GRAPH_CONFIG
 
     return html.Div([
-        html.H3("Tip path: follow it (tenstack.statics.follow)", className="ts-card-title"),
+        html.H3("Tip path: follow it (tenstack.statics.follow), through eyelets of the "
+                "friction panel's μ", className="ts-card-title"),
         dcc.Textarea(id=ID.path_text, value=START_TEXT, style={"width": "100%",
                                                                "height": "80px"}),
         html.Div([html.Button("Follow", id=ID.path_follow, n_clicks=0, className="ts-button"),
                   html.Span("click the graph to add a point", className="ts-status")]),
         html.Div(id=ID.path_status, className="ts-status"),
+        html.Pre(id=ID.path_eyelets, className="ts-readout"),
         dcc.Graph(id=ID.path_graph, config=GRAPH_CONFIG, style={"height": "420px"}),
     ], className="ts-card")
 
@@ -150,19 +186,24 @@ def register(app: dash.Dash) -> None:
     states = {n: State(CONTROL_IDS[n], "value") for n in (*DESIGN_FIELDS, *STACK_FIELDS)}
 
     @app.callback(output={"figure": Output(ID.path_graph, "figure"),
-                          "status": Output(ID.path_status, "children")},
+                          "status": Output(ID.path_status, "children"),
+                          "eyelets": Output(ID.path_eyelets, "children")},
                   inputs={"n_clicks": Input(ID.path_follow, "n_clicks")},
-                  state={"text": State(ID.path_text, "value"), **states},
+                  state={"text": State(ID.path_text, "value"),
+                         "mu": State(ID.friction_mu, "value"), **states},
                   prevent_initial_call=True)
-    def follow(n_clicks: Raw, text: Raw, **values: Raw) -> dict[str, object]:
+    def follow(n_clicks: Raw, text: Raw, mu: Raw, **values: Raw) -> dict[str, object]:
         try:
             points = parse_path(text)
             command = StackCommand.parse(values)
             design = Controls.parse(values).design()
+            friction = parse_mu(mu)
         except ValueError as exc:
-            return {"figure": dash.no_update, "status": f"invalid: {exc}"}
-        view = path_view(design, command.segments, command.mode, points)
-        return {"figure": view.figure, "status": view.status}
+            return {"figure": dash.no_update, "status": f"invalid: {exc}",
+                    "eyelets": dash.no_update}
+        view = path_view(design, command.segments, command.mode, points, friction)
+        return {"figure": view.figure, "status": view.status,
+                "eyelets": "\n".join(view.eyelets)}
 
 
 def _clicked(click: Raw) -> tuple[float, float] | None:

@@ -84,6 +84,11 @@ class EyeletEvent:
     alphas: tuple[float, ...]
     ratio: float
 
+    @property
+    def label(self) -> str:
+        """The event in a few words: "left base slip-in->stick" (a CSV cell's entry)."""
+        return f"{self.cable} {self.where} {self.before}->{self.after}"
+
     def to_dict(self) -> dict[str, object]:
         return {k: (list(v) if isinstance(v, tuple) else json_ready(v) if isinstance(v, float)
                     else v) for k, v in self.__dict__.items()}
