@@ -18,8 +18,9 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+from tenstack.design.candidate import evaluate
 from tenstack.design.polish import polish
-from tenstack.design.synthesis import _search, evaluate
+from tenstack.design.synthesis import _search
 from tenstack.io.requirements import load_requirements
 
 REQ = Path(__file__).resolve().parents[1] / "examples" / "colon.toml"

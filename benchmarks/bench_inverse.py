@@ -27,7 +27,7 @@ import numpy as np
 from scipy import optimize
 
 from tenstack import statics
-from tenstack.design.synthesis import stack_for
+from tenstack.design.candidate import stack_for
 from tenstack.model.cables import Cables
 from tenstack.model.segment import Segment
 from tenstack.model.stack import Stack

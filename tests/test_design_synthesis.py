@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from tenstack.cli import main
-from tenstack.design.synthesis import lumen_excess, stack_for
+from tenstack.design.bending import lumen_excess
+from tenstack.design.candidate import stack_for
 from tenstack.io.designfile import load_design, stack_from_table
 from tenstack.io.requirements import load_requirements
 from tenstack.kinematics.bodies import stack_bodies

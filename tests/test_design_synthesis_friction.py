@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 
 from tenstack.cli import main
-from tenstack.design.synthesis import evaluate, lumen_excess, stack_for, synthesise
+from tenstack.design.bending import lumen_excess
+from tenstack.design.candidate import evaluate, stack_for
+from tenstack.design.synthesis import synthesise
 from tenstack.io.designfile import load_design, stack_from_table
 from tenstack.io.requirements import load_requirements
 from tenstack.model.cables import Cables

@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 from tenstack.cli import main
+from tenstack.design.bending import lumen_excess
+from tenstack.design.candidate import evaluate
 from tenstack.design.polish import polish
-from tenstack.design.synthesis import evaluate, lumen_excess
 from tenstack.io.designfile import load_design, stack_from_table
 from tenstack.io.requirements import load_requirements
 from tenstack.statics import compliance, equilibrium

@@ -7,7 +7,7 @@ import json
 import pytest
 
 from tenstack.cli import main
-from tenstack.design.synthesis import lumen_excess
+from tenstack.design.bending import lumen_excess
 from tenstack.io.designfile import load_design, stack_from_table
 from tenstack.io.requirements import load_requirements
 from tenstack.statics import curvature

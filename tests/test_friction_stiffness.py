@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from tenstack.design.synthesis import stack_for
+from tenstack.design.candidate import stack_for
 from tenstack.model.cables import Cables
 from tenstack.statics import compliance, equilibrium, model
 from tenstack.statics.command import Command

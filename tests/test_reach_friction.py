@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from tenstack.cli import main
-from tenstack.design.synthesis import stack_for
+from tenstack.design.candidate import stack_for
 from tenstack.io.designfile import Design, dump_design
 from tenstack.model.cables import Cables
 from tenstack.statics import equilibrium, model

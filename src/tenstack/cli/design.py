@@ -22,9 +22,11 @@ from tenstack.io.atomic import write_files
 from tenstack.io.requirements import VARIABLES, load_requirements
 
 if TYPE_CHECKING:
-    from tenstack.design import synthesis
+    from tenstack.design import candidate, chosen, synthesis
 else:  # scipy, pymoo and the statics load when the command runs
     synthesis = lazy_module("tenstack.design.synthesis")
+    candidate = lazy_module("tenstack.design.candidate")
+    chosen = lazy_module("tenstack.design.chosen")
 
 
 def _front_csv(syn: Any) -> str:
@@ -82,13 +84,13 @@ def design_cmd(
     files: dict[str, str | bytes] = {f"{out}_front.csv": _front_csv(syn)}
     best = syn.best
     if best is not None:
-        files[f"{out}.toml"] = synthesis.design_file(syn)
+        files[f"{out}.toml"] = chosen.design_file(syn)
     from tenstack.plotting import mpl
     from tenstack.plotting.inverse import design_figure
 
     shown = best or syn.nearest
     if shown is not None and shown.alphas:
-        fig = design_figure(synthesis.stack_for(shown.x), syn)
+        fig = design_figure(candidate.stack_for(shown.x), syn)
         files.update({f"{out}.{fmt}": data for fmt, data in mpl.render(fig).items()})
     written = [str(p) for p in write_files(files)]
     u = req.units
@@ -100,7 +102,7 @@ def design_cmd(
         "nearest": syn.nearest.to_dict() if syn.nearest is not None else None,
         "cables": req.cables.to_table(), "files": written}
     if best is not None:
-        summary["check"] = synthesis.check_command(syn, f"{out}.toml")
+        summary["check"] = chosen.check_command(syn, f"{out}.toml")
     if json:
         emit_json(summary)
         return

@@ -8,7 +8,7 @@ that one objective locally:
 
     min tau*(x)  subject to  every requirement's violation g_i(x) <= 0,  lo <= x <= hi,
 
-on the same judgement (:func:`~tenstack.design.synthesis.evaluate`, each point on its
+on the same judgement (:func:`~tenstack.design.candidate.evaluate`, each point on its
 from-rest map), over the continuous variables of the search box (the segment count
 and any variable with lo = hi stay at the start's value). The method is scipy's
 COBYLA (derivative-free, linear models of the objective and of the constraints in
