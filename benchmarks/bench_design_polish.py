@@ -20,7 +20,7 @@ from pathlib import Path
 
 from tenstack.design.candidate import evaluate
 from tenstack.design.polish import polish
-from tenstack.design.synthesis import _search
+from tenstack.design.synthesis import pareto_search
 from tenstack.io.requirements import load_requirements
 
 REQ = Path(__file__).resolve().parents[1] / "examples" / "colon.toml"
@@ -29,7 +29,7 @@ REQ = Path(__file__).resolve().parents[1] / "examples" / "colon.toml"
 def main(budgets: list[int]) -> None:
     req = load_requirements(REQ)
     t = time.process_time()
-    syn = _search(req, None, 4, ())
+    syn = pareto_search(req)
     nsga = time.process_time() - t
     assert syn.best is not None
     print(f"NSGA-II {req.optimizer.generations} generations: {syn.best.tension:.6g} N, "
@@ -43,7 +43,7 @@ def main(budgets: list[int]) -> None:
     gens = max(req.optimizer.generations,
                round(req.optimizer.generations * longest / nsga))
     t = time.process_time()
-    base = _search(replace(req, optimizer=replace(req.optimizer, generations=gens)), None, 4, ())
+    base = pareto_search(replace(req, optimizer=replace(req.optimizer, generations=gens)))
     assert base.best is not None
     print(f"baseline NSGA-II {gens} generations: {base.best.tension:.6g} N, "
           f"{base.evaluations} designs, {time.process_time() - t:.1f} s CPU")

@@ -101,10 +101,10 @@ def synthesise(req: Requirements, backend: Backend | None = None,
     generations the budget allows found worse ones.
     """
     if req.friction is None:
-        return _polish(_search(req, backend, chunk, ()))
+        return _polish(pareto_search(req, backend, chunk))
     plain = synthesise(replace(req, cables=Cables()), backend, chunk)
     seeds = tuple(c.x for c in plain.front[:req.optimizer.population])
-    return _polish(replace(_search(req, backend, chunk, seeds), seeded=len(seeds),
+    return _polish(replace(pareto_search(req, backend, chunk, seeds), seeded=len(seeds),
                            plain_evaluations=plain.evaluations + plain.polish_evaluations))
 
 
@@ -141,8 +141,13 @@ def _initial(problem: Any, req: Requirements, seeds: tuple[tuple[float, ...], ..
     return np.vstack([np.array(seeds, dtype=float), fill])
 
 
-def _search(req: Requirements, backend: Backend | None, chunk: int,
-            seeds: tuple[tuple[float, ...], ...]) -> Synthesis:
+def pareto_search(req: Requirements, backend: Backend | None = None, chunk: int = 4,
+                  seeds: tuple[tuple[float, ...], ...] = ()) -> Synthesis:
+    """NSGA-II alone on ``req`` (no polish, no frictionless seeding: what
+    :func:`synthesise` builds on): the designs that meet every requirement on the
+    Pareto front, smallest force first, ``seeds`` the start of the initial population
+    (the rest seeded random designs), each generation evaluated in chunks of
+    ``chunk`` on ``backend`` (None: here)."""
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.core.problem import Problem
     from pymoo.optimize import minimize
