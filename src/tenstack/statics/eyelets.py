@@ -333,7 +333,7 @@ def newton_friction(m: StackModel, s: Setting, a: FloatArray, lam: FloatArray,
     return Failure(Reason.NOT_CONVERGED, "Newton did not converge (eyelet friction)")
 
 
-def _tangent(st: FrictionState, du: Command) -> FloatArray:
+def _tangent(st: FrictionState, du: Command, refs: FloatArray | None = None) -> FloatArray:
     """(d alpha / ds, d B / ds of the holding eyelets' multipliers): :func:`friction_tangent`."""
     assert st.chain is not None
     n = st.a.shape[0]
@@ -347,6 +347,8 @@ def _tangent(st: FrictionState, du: Command) -> FloatArray:
         for r, (j, e) in enumerate(zip(hj, he, strict=True)):
             if e == 0 and j in st.active:
                 hrate[r] = -du.cables[j]
+    if refs is not None:  # the held lengths move: l_e(alpha) - l_e^ref stays 0
+        hrate[:len(hj)] -= refs
     try:
         sol = np.linalg.solve(st.kkt, -np.concatenate([rate, hrate]))
     except np.linalg.LinAlgError:
@@ -354,15 +356,18 @@ def _tangent(st: FrictionState, du: Command) -> FloatArray:
     return np.asarray(sol[:n + len(hj)])
 
 
-def friction_tangent(st: FrictionState, du: Command) -> FloatArray:
+def friction_tangent(st: FrictionState, du: Command, refs: FloatArray | None = None
+                     ) -> FloatArray:
     """d alpha / ds along a command moving at ``du`` with the eyelet states held.
 
     The Newton matrix at ``st`` times the tangent balances the rate of the
     residual: the actuators' tensions act on the pieces they govern (tension
     control), the winches change the held length at the base (length control),
-    the load changes its terms.
+    the load changes its terms; ``refs`` (one per holding eyelet, in the order
+    of ``np.nonzero(st.held)``): the rates of the lengths beyond them that the
+    holding eyelets keep (None: they keep theirs).
     """
-    return np.asarray(_tangent(st, du)[:st.a.shape[0]])
+    return np.asarray(_tangent(st, du, refs)[:st.a.shape[0]])
 
 
 def piece_rates(st: FrictionState, ey: Eyelets, du: Command, length: bool) -> FloatArray:

@@ -9,11 +9,15 @@ an eyelet changes state on the path (slips, sticks, a cable goes slack).
 :func:`reach_with_friction` solves p(u) = target on that map itself:
 
 1. the Jacobian is the tangent of the final equilibrium with its eyelet
-   states held (:func:`~tenstack.statics.inverse.friction_jacobian`): exact
-   wherever no eyelet sticks at the end (a slipping eyelet keeps the capstan
-   ratio whatever the path), a model of the map where one does; the
-   Levenberg-Marquardt of :func:`~tenstack.statics.inverse.solve_commands`
-   accepts only steps that reduce the residual measured on the map;
+   states held (:func:`~tenstack.statics.inverse.friction_jacobian`), the
+   lengths the sticking eyelets hold moving with the command as the stick
+   events on the loading path make them move (tension control:
+   :func:`~tenstack.statics.friction_jacobian.held_rates`): the map's
+   derivative wherever it is smooth (a slipping eyelet keeps the capstan ratio
+   whatever the path); in length control, with a sticking eyelet, a model of
+   the map. The Levenberg-Marquardt of
+   :func:`~tenstack.statics.inverse.solve_commands` accepts only steps that
+   reduce the residual measured on the map;
 2. tension control: seeded by every command the frictionless reach
    (:func:`~tenstack.statics.reach.reach`) finds (friction changes the map by
    O(mu)), then, where none reaches (friction moves the reachable set: a

@@ -1,0 +1,66 @@
+"""The Jacobian of the from-rest loading map with eyelet friction (issue 12), FD-checked
+where eyelets stick at the end of the loading path: the lengths they hold move with the
+command (:func:`tenstack.statics.friction_jacobian.held_rates`), and the Jacobian that
+holds them fixed is not the map's derivative."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tenstack.model.cables import Cables
+from tenstack.model.segment import Segment
+from tenstack.model.stack import Stack
+from tenstack.statics.friction_jacobian import friction_jacobian, held_rates
+from tenstack.statics.inverse import FromRest, Problem
+
+GOOD = Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3)
+H = 1e-5  # the central differences' step (the event location's noise is far below)
+
+
+def _fd(f: FromRest, u: np.ndarray) -> np.ndarray:
+    jac = np.zeros((3, 2))
+    for j in range(2):
+        d = np.zeros(2)
+        d[j] = H
+        jac[:, j] = (f(u + d).equilibrium.tip - f(u - d).equilibrium.tip) / (2 * H)
+    return jac
+
+
+@pytest.mark.parametrize("mu, u, sticking", [
+    (0.1, (1.535, 2.851), (("left", 2),)),  # the tip eyelet of the left cable sticks
+    (0.3, (2.05, 2.361), (("left", 2), ("left", 1))),  # two, one after the other
+])
+def test_the_jacobian_where_eyelets_stick_at_the_end_is_the_maps(mu, u, sticking):
+    problem = Problem(GOOD, "tension", cables=Cables(mu))
+    f, u = FromRest(problem), np.array(u)
+    eq = f(u).equilibrium
+    states = eq.friction.states
+    assert [("left", e) for e in range(3) if states[0][e] == "stick"] == \
+        sorted(sticking, key=lambda s: s[1])
+    stuck = [(ev.cable, ev.eyelet) for ev in eq.friction.events if ev.after == "stick"]
+    assert tuple(stuck) == sticking
+    fd = _fd(f, u)
+    exact = friction_jacobian(problem, eq, u, from_rest=True)
+    assert np.abs(exact - fd).max() <= 1e-6 * np.abs(fd).max()
+    # the held lengths move with the command; holding them fixed misses a good part
+    refs = held_rates(problem, eq, problem.command(u))
+    assert refs is not None and refs.shape == (len(sticking), 2)
+    assert np.abs(refs).max() > 1e-2
+    fixed = friction_jacobian(problem, eq, u)  # the continuation's: the states held
+    assert np.abs(fixed - fd).max() > 0.1 * np.abs(fd).max()
+
+
+def test_without_a_sticking_eyelet_nothing_moves():
+    problem = Problem(GOOD, "tension", cables=Cables(0.1))
+    u = np.array([1.5, 0.4])
+    eq = FromRest(problem)(u).equilibrium
+    assert "stick" not in eq.friction.states[0] + eq.friction.states[1]
+    refs = held_rates(problem, eq, problem.command(u))
+    assert refs is not None and refs.shape == (0, 2)
+    fd = _fd(FromRest(problem), u)
+    assert np.abs(friction_jacobian(problem, eq, u, from_rest=True) - fd).max() <= \
+        1e-6 * np.abs(fd).max()
+    # length control's loading path pays cables out first: not the straight ramp walked
+    length = Problem(GOOD, "length", cables=Cables(0.1))
+    assert held_rates(length, eq, length.command(u)) is None
