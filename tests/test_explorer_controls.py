@@ -49,7 +49,8 @@ PAGE_IDS = {
     "map-status",
     "stack-card", "stack-mode", "stack-verdict", "stack-readout", "stack-graph",
     "friction-mu", "hysteresis-graph", "hysteresis-readout",
-    "path-text", "path-follow", "path-status", "path-eyelets", "path-graph",
+    "path-text", "path-friction", "path-follow", "path-status", "path-eyelets",
+    "path-graph",
 }
 
 PAPER_VALUES: dict[str, float | int | str | None] = {

@@ -168,6 +168,7 @@ def _design_file(app: dash.Dash) -> None:
               "clearance": Output(SLIDER["clearance"], "value"),
               "spring_law": Output(ID.spring_law, "value"),
               "mu": Output(ID.friction_mu, "value"),
+              "path_friction": Output(ID.path_friction, "value"),
               "status": Output(ID.file_status, "children", allow_duplicate=True)}
 
     @app.callback(output=loaded, inputs={"contents": Input(ID.upload_design, "contents")},
@@ -191,11 +192,13 @@ def _design_file(app: dash.Dash) -> None:
         mu, mu_note = slider_mu(c.friction)
         notes += [mu_note] if mu_note else []
         if c.friction is None and "cables" in design.extra:
-            notes.append("the μ slider takes one friction, not the file's one per eyelet")
+            notes.append("the μ slider takes one friction, not the file's one per eyelet: "
+                         "the tip path's friction is switched off")
         note = f" ({'; '.join(notes)})" if notes else ""
         return {**{n: getattr(c, n) for n in numbers}, "plate_mode": mode,
                 "segments": segments, "clearance": c.clearance, "spring_law": c.spring_law,
                 "mu": dash.no_update if c.friction is None else mu,
+                "path_friction": [path.FRICTION_ON] if c.friction else [],
                 "status": f"loaded {name[:100]}{note}"}
 
 

@@ -72,6 +72,7 @@ class PageIds:
     hysteresis_readout: str = "hysteresis-readout"
     # the tip path: enter or click it, follow it (tenstack.explorer.path)
     path_text: str = "path-text"
+    path_friction: str = "path-friction"
     path_follow: str = "path-follow"
     path_status: str = "path-status"
     path_eyelets: str = "path-eyelets"

@@ -218,7 +218,8 @@ def _hysteresis_card(start: Controls) -> html.Div:
 
     mu, note = slider_mu(start.friction)
     return _card("Eyelet friction: hysteresis of a tension cycle",
-                 html.Label("friction μ (the tip path's too)", className="ts-label"),
+                 html.Label("friction μ (the tip path's too, switched on there)",
+                            className="ts-label"),
                  dcc.Slider(id=ID.friction_mu, min=0.0, max=MU_MAX, step=MU_STEP, value=mu,
                             marks=None, tooltip={"placement": "bottom"}),
                  html.Div(note, className="ts-status"),
@@ -240,7 +241,7 @@ def page(start: Controls) -> html.Div:
                      className="ts-side"),
             html.Div([_result_card(), _segment_card(start),
                       html.Div([_map_card(), _stack_card(start)], className="ts-grid"),
-                      _hysteresis_card(start), path_card()],
+                      _hysteresis_card(start), path_card(bool(start.friction))],
                      className="ts-side"),
         ]),
     ])

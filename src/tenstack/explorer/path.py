@@ -10,15 +10,17 @@ snap-through, contacts) listed. The work is capped: at most
 :data:`MAX_PATH_POINTS` points, a seed grid of :data:`SEED_GRID` x
 :data:`SEED_GRID`.
 
-With eyelet friction -- the friction panel's mu
-(:mod:`tenstack.explorer.hysteresis`), which a loaded design file's
-``[cables]`` friction sets -- the path is one drive through the eyelets,
+With eyelet friction -- the card's friction switch on (a design file whose
+``[cables]`` give friction turns it on, one without turns it off), at the
+friction panel's mu (:mod:`tenstack.explorer.hysteresis`, which that file's
+friction sets) -- the path is one drive through the eyelets,
 their stick and slip carried from row to row (the ``cables`` of
 :func:`~tenstack.statics.follow.follow_path`, as ``tenstack stack follow
 --friction`` follows it), and the card lists every row's eyelet states and the
 stick/slip changes on the way to it (the CSV's ``eyelets_left``,
-``eyelets_right`` and ``eyelet_events``). At mu = 0 the follow is the
-frictionless one, the card as without friction.
+``eyelets_right`` and ``eyelet_events``). Switched off, or at mu = 0, the
+follow is the frictionless one, the card as without friction (and as fast: a
+follow through the eyelets takes several times longer).
 """
 
 from __future__ import annotations
@@ -54,6 +56,8 @@ if TYPE_CHECKING:
 MAX_PATH_POINTS = 60
 #: Seed grid of the first point's reach (:func:`tenstack.statics.reach_grid.reach_grid`).
 SEED_GRID = 8
+#: The friction switch's value when on.
+FRICTION_ON = "friction"
 #: The text box's start: an arc the unit-ish stack can follow.
 START_TEXT = "-0.5, 3.2\n-1.0, 2.9\n-1.5, 2.4\n-1.8, 1.8"
 
@@ -153,15 +157,18 @@ def eyelet_lines(res: PathFollow) -> tuple[str, ...]:
     return tuple(lines)
 
 
-def path_card() -> html.Div:
-    """The card: the text box, the follow button, the status and the graph."""
+def path_card(friction: bool = False) -> html.Div:
+    """The card: the text box, the friction switch (on: ``friction``), the follow
+    button, the status, the eyelet lines and the graph."""
     from tenstack.explorer.layout import GRAPH_CONFIG
 
     return html.Div([
-        html.H3("Tip path: follow it (tenstack.statics.follow), through eyelets of the "
-                "friction panel's μ", className="ts-card-title"),
+        html.H3("Tip path: follow it (tenstack.statics.follow)", className="ts-card-title"),
         dcc.Textarea(id=ID.path_text, value=START_TEXT, style={"width": "100%",
                                                                "height": "80px"}),
+        dcc.Checklist(id=ID.path_friction, value=[FRICTION_ON] if friction else [],
+                      options=[{"label": " through eyelets with the friction panel's μ",
+                                "value": FRICTION_ON}]),
         html.Div([html.Button("Follow", id=ID.path_follow, n_clicks=0, className="ts-button"),
                   html.Span("click the graph to add a point", className="ts-status")]),
         html.Div(id=ID.path_status, className="ts-status"),
@@ -190,20 +197,28 @@ def register(app: dash.Dash) -> None:
                           "eyelets": Output(ID.path_eyelets, "children")},
                   inputs={"n_clicks": Input(ID.path_follow, "n_clicks")},
                   state={"text": State(ID.path_text, "value"),
+                         "switch": State(ID.path_friction, "value"),
                          "mu": State(ID.friction_mu, "value"), **states},
                   prevent_initial_call=True)
-    def follow(n_clicks: Raw, text: Raw, mu: Raw, **values: Raw) -> dict[str, object]:
+    def follow(n_clicks: Raw, text: Raw, switch: Raw, mu: Raw,
+               **values: Raw) -> dict[str, object]:
         try:
             points = parse_path(text)
             command = StackCommand.parse(values)
             design = Controls.parse(values).design()
-            friction = parse_mu(mu)
+            friction = parse_mu(mu) if switched_on(switch) else 0.0
         except ValueError as exc:
             return {"figure": dash.no_update, "status": f"invalid: {exc}",
                     "eyelets": dash.no_update}
         view = path_view(design, command.segments, command.mode, points, friction)
         return {"figure": view.figure, "status": view.status,
                 "eyelets": "\n".join(view.eyelets)}
+
+
+def switched_on(value: Raw) -> bool:
+    """Whether the friction switch's value (a checklist's list; any JSON may arrive)
+    is on."""
+    return isinstance(value, list) and FRICTION_ON in value
 
 
 def _clicked(click: Raw) -> tuple[float, float] | None:
