@@ -20,7 +20,7 @@ their stick and slip carried from row to row (the ``cables`` of
 stick/slip changes on the way to it (the CSV's ``eyelets_left``,
 ``eyelets_right`` and ``eyelet_events``). Switched off, or at mu = 0, the
 follow is the frictionless one, the card as without friction (and as fast: a
-follow through the eyelets takes several times longer).
+follow through the eyelets can take several times longer).
 """
 
 from __future__ import annotations
