@@ -12,13 +12,13 @@ from tenstack.model.cables import Cables
 from tenstack.model.segment import Segment
 from tenstack.model.stack import Stack
 from tenstack.statics.friction_jacobian import friction_jacobian, held_rates
-from tenstack.statics.inverse import FromRest, Problem
+from tenstack.statics.inverse import FromRest, FromState, Problem
 
 GOOD = Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3)
 H = 1e-5  # the central differences' step (the event location's noise is far below)
 
 
-def _fd(f: FromRest, u: np.ndarray) -> np.ndarray:
+def _fd(f: FromRest | FromState, u: np.ndarray) -> np.ndarray:
     jac = np.zeros((3, 2))
     for j in range(2):
         d = np.zeros(2)
@@ -64,3 +64,29 @@ def test_without_a_sticking_eyelet_nothing_moves():
     # length control's loading path pays cables out first: not the straight ramp walked
     length = Problem(GOOD, "length", cables=Cables(0.1))
     assert held_rates(length, eq, length.command(u)) is None
+
+
+@pytest.mark.slow  # eight continuations through the eyelets, about a second each
+def test_a_continuation_where_an_eyelet_sticks_on_the_way_is_differentiated_too():
+    """The drive from an equilibrium (FromState, a follow's step) to u: the eyelet that
+    sticks on the way where the cable stops sliding through it holds a length that
+    moves with u; one whose stick another eyelet's event set off (a cascade) has no
+    rate from the walk, and the held-state model is what remains."""
+    problem = Problem(GOOD, "tension", cables=Cables(0.3))
+    u0, u = np.array([1.0, 0.5]), np.array([2.05, 2.361])
+    start = FromRest(problem)(u0).equilibrium
+    f = FromState(problem, start, u0)
+    eq = f(u).equilibrium
+    assert eq.friction.states[0][2] == "stick"
+    fd = _fd(f, u)
+    exact = friction_jacobian(problem, eq, u, start=(u0, start.friction))
+    assert np.abs(exact - fd).max() <= 1e-6 * np.abs(fd).max()
+    assert np.abs(friction_jacobian(problem, eq, u) - fd).max() > 5e-3 * np.abs(fd).max()
+    # the cable turned back (2, 0.5 -> 1.7, 0.9, mu = 0.1): the eyelet left stuck at the
+    # end stuck in a cascade, so no rate is claimed (the held-state tangent is used)
+    problem = Problem(GOOD, "tension", cables=Cables(0.1))
+    u0, u = np.array([2.0, 0.5]), np.array([1.7, 0.9])
+    start = FromRest(problem)(u0).equilibrium
+    eq = FromState(problem, start, u0)(u).equilibrium
+    assert "stick" in eq.friction.states[0]
+    assert held_rates(problem, eq, problem.command(u), (u0, start.friction)) is None

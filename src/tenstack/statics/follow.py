@@ -21,10 +21,11 @@ the first point is reached by loading from rest
 fit continues the full friction state of the row before (its eyelets' stick and
 slip, the lengths the sticking ones hold, the history:
 :class:`~tenstack.statics.inverse.FromState`), with the Jacobian of that state
-(:func:`~tenstack.statics.inverse.friction_jacobian`, exact for the
-continuation). Each row reports its eyelet states and the eyelet events (stick
-and slip changes) on the way to it; a path followed back shows the friction's
-hysteresis in the commands.
+(:func:`~tenstack.statics.inverse.friction_jacobian`; the lengths the eyelets
+that stick on the step's way hold moving with the command,
+:func:`~tenstack.statics.friction_jacobian.held_rates`). Each row reports its
+eyelet states and the eyelet events (stick and slip changes) on the way to it; a
+path followed back shows the friction's hysteresis in the commands.
 """
 
 from __future__ import annotations

@@ -3,38 +3,52 @@
 :func:`~tenstack.statics.inverse.tip_jacobian` gives d(x, y, theta)/du at an
 equilibrium; with eyelet friction it is :func:`friction_jacobian`: the tangent
 of the friction equilibrium with its eyelet states held
-(:func:`~tenstack.statics.eyelets.friction_tangent`) -- on the from-rest
-loading map (tension control) with the lengths the sticking eyelets hold
-moving with the command (:func:`held_rates`).
+(:func:`~tenstack.statics.eyelets.friction_tangent`), the lengths the
+sticking eyelets hold moving with the command as the stick events of the
+drive make them move (:func:`held_rates`; tension control).
 
 A sticking eyelet e keeps the length of cable beyond it, l_e = sum_{k >= e}
-rho_k, at the value l_e^ref it had where it stuck on the path. On the loading
-map from rest the path is the straight ramp c(s) = s u, 0 <= s <= 1, so
-l_e^ref depends on u; the tangent with l_e^ref held misses that term (on the
-three-segment test head at mu = 0.1 by about a quarter of the largest entry).
-:func:`held_rates` differentiates it through the stick event, by the implicit
-function theorem on the event condition: the eyelet stuck at s* where the
-cable stopped sliding through it, d l_e/ds (s*) = 0, so in
+rho_k, at the value l_e^ref it had where it stuck. The forward maps drive the
+command along a straight ramp c(s) = u0 + s (u - u0), 0 <= s <= 1: from rest
+(u0 = 0, the loading map :class:`~tenstack.statics.inverse.FromRest`) or from
+the last equilibrium of a path (:class:`~tenstack.statics.inverse.FromState`).
+An eyelet that sticks on the ramp holds a length that depends on u; the
+tangent with l_e^ref held misses that term (on the three-segment test head at
+mu = 0.1 by about a quarter of the largest entry). :func:`held_rates`
+differentiates it through the stick event, by the implicit function theorem on
+the event condition: the eyelet stuck at s* where the cable stopped sliding
+through it, d l_e/ds (s*) = 0, so in
 d l_e^ref/du = dl_e/dalpha (d alpha/du|_s + d alpha/ds ds*/du) the second
 term vanishes and d l_e^ref/du_j is dl_e/dalpha times the tangent at the
 event for the command s* e_j, with the eyelet still slipping and the
 references of the eyelets stuck before it moving at their own rates (the
-events are walked in order from rest; an eyelet that slips again drops its
-reference). The final tangent then moves every held reference at its rate
-(the ``refs`` of :func:`~tenstack.statics.eyelets.friction_tangent`). The
-tests check it by central differences of the map where one and two eyelets
-stick at the end.
+events are walked in order; an eyelet that slips again drops its reference;
+one stuck where the drive starts, s* = 0, or before it, holds a length u does
+not move). The final tangent then moves every held reference at its rate (the
+``refs`` of :func:`~tenstack.statics.eyelets.friction_tangent`). The tests
+check it by central differences of both maps where one and two eyelets stick
+at the end.
 
-Where the walk does not apply the held-state tangent remains, a model of
-the map, not its derivative (the fits of
+Where the walk does not apply the held-state tangent remains, a model of the
+map, not its derivative (the fits of
 :func:`~tenstack.statics.inverse.solve_commands` accept only steps that reduce
-the residual measured on the map itself): length control (its loading path
-pays the lengthening cables out first, not one straight ramp), compliant
-cables (the held length is a material one, :func:`~tenstack.statics.capstan.material`),
-contacts at the end, and histories with an event the walk does not rebuild
-(an eyelet that sticks straight from slack). The event's located command
-(found by halving the continuation's step) stands for s*; the error this
-leaves is second order in the location's error, as d l_e/ds vanishes there.
+the residual measured on the map itself), and :func:`held_rates` says so by
+returning None:
+
+* an eyelet still stuck at the end whose stick another eyelet's event set off
+  at the same command (a cascade: there the cable had not stopped sliding,
+  d l_e/ds != 0, and s* is fixed by the other eyelet's condition, the tension
+  ratio reaching the friction cone, which the walk does not differentiate);
+  its rate is NaN and spreads to every later rate it enters;
+* length control (its loading path pays the lengthening cables out first, not
+  one straight ramp), compliant cables (the held length is a material one,
+  :func:`~tenstack.statics.capstan.material`), contacts at the end, and
+  histories with an event the walk does not rebuild (an eyelet that sticks
+  straight from slack).
+
+The event's located command (found by halving the continuation's step) stands
+for s*; the error this leaves is second order in the location's error, as
+d l_e/ds vanishes there.
 """
 
 from __future__ import annotations
@@ -62,24 +76,36 @@ from tenstack.statics.results import Equilibrium
 from tenstack.statics.solvers import State
 
 if TYPE_CHECKING:
+    from tenstack.statics.eyelets import EyeletReport
     from tenstack.statics.inverse import Problem
+
+#: A stick event at s* <= AT_START of the drive is where it starts: the length held is
+#: the start's (no rate).
+AT_START = 1e-9
+#: The cable's sliding rate through an eyelet where it sticks, d l_e/ds, relative to
+#: the rate of l_e with the commands: above this the event is not where the sliding
+#: stops (another eyelet's event set it off) and :func:`held_rates` gives up.
+ENVELOPE_RTOL = 1e-5
+#: Where a straight drive starts: its command and the eyelet report there.
+Start = tuple[FloatArray, "EyeletReport"]
 
 
 def friction_jacobian(problem: Problem, eq: Equilibrium, u: FloatArray,
-                      from_rest: bool = False) -> FloatArray:
+                      from_rest: bool = False, start: Start | None = None) -> FloatArray:
     """d(x, y, theta)/du (3, 2) with eyelet friction: the tangent of the friction
     equilibrium ``eq`` (its eyelet states, read back from its report, held) for a unit
     change of each cable (:func:`~tenstack.statics.eyelets.friction_tangent`).
 
-    It is the exact derivative of :class:`FromState` (a continuation keeps the
-    states), and of the from-rest loading map (:class:`FromRest`, ``from_rest``)
-    wherever no eyelet of ``eq`` sticks: a slipping eyelet holds the capstan
-    ratio whatever the path was, so the equilibrium is a function of the final
-    command alone. A sticking eyelet holds the length it had where it stuck on
-    the path, which moves with the command: on the loading map in tension
-    control that motion is differentiated through the stick event
-    (:func:`held_rates`, module doc), elsewhere the held-state tangent is a
-    model of the map (module doc). A slack cable's column is the
+    ``from_rest``: the derivative of the from-rest loading map (:class:`FromRest`);
+    ``start`` (u0 and the eyelet report there): of the drive from that
+    equilibrium (:class:`FromState`); neither: the tangent with every held
+    length fixed. Wherever no eyelet of ``eq`` sticks it is the map's
+    derivative: a slipping eyelet holds the capstan ratio whatever the path
+    was. A sticking eyelet holds the length it had where it stuck on the path,
+    which moves with the command: in tension control that motion is
+    differentiated through the stick events (:func:`held_rates`, module doc);
+    where the walk does not apply, the held-state tangent is a model of the
+    map (module doc). A slack cable's column is the
     tangent of loading it (tension control), its eyelets slipping the way the
     cable moves through them: on the loading path from rest (``from_rest``) the
     way the length beyond each moved from rest to ``eq`` (the ramp pulls it
@@ -92,8 +118,8 @@ def friction_jacobian(problem: Problem, eq: Equilibrium, u: FloatArray,
     m, control = problem.m, problem.driven
     at = problem.command(np.array(u, dtype=float))
     st = control.resume(m, state_of(m, eq), eq.friction, at)
-    refs = held_rates(problem, eq, at) if from_rest and isinstance(st, FrictionState) \
-        else None
+    refs = held_rates(problem, eq, at, None if from_rest else start) \
+        if (from_rest or start is not None) and isinstance(st, FrictionState) else None
     jac = np.zeros((3, 2))
     slack = [isinstance(st, FrictionState) and problem.mode == "tension" and bool(st.slack[j])
              for j in (0, 1)]
@@ -153,13 +179,17 @@ def _loading_tangent(control: ControlMode, st: FrictionState, j: int, du: Comman
     return dalpha
 
 
-def held_rates(problem: Problem, eq: Equilibrium, at: Command) -> FloatArray | None:
+def held_rates(problem: Problem, eq: Equilibrium, at: Command, start: Start | None = None
+               ) -> FloatArray | None:
     """d l_e^ref / du (k, 2): how the length each sticking eyelet of ``eq`` holds moves
-    with the command ``at`` of the from-rest loading map (tension control), rows in the
-    order of ``np.nonzero(held)``; None where the history is not one this follows
-    (module doc).
+    with the command ``at`` of the from-rest loading map (tension control), or of the
+    straight drive from ``start`` (its command u0 and eyelet report: a continuation,
+    :class:`~tenstack.statics.inverse.FromState`), rows in the order of
+    ``np.nonzero(held)``; None where the history is not one this follows (module doc).
 
-    The loading path is the straight ramp c(s) = s u from rest. An eyelet that slipped
+    The path is the straight ramp c(s) = u0 + s (u - u0), u0 = 0 from rest. The
+    eyelets that stick at ``start`` keep references the drive does not move (rate
+    0); only the events after it are walked. An eyelet that slipped
     sticks at s* where the cable stops sliding through it: the rate of the length
     beyond it along the ramp, d l_e/ds, is zero there (the event condition). It holds
     l_e^ref = l_e(alpha(s*, u)), so by the implicit function theorem on the event
@@ -173,35 +203,44 @@ def held_rates(problem: Problem, eq: Equilibrium, at: Command) -> FloatArray | N
     if (problem.mode != "tension" or report is None or eq.constraints
             or not isinstance(control, FrictionControl) or control.ey.compliance):
         return None
-    u = np.asarray(at.cables, dtype=float)
-    k = int(np.argmax(np.abs(u)))
-    if u[k] <= 0:
-        return None
     n = m.n
-    names = np.full((2, n), "slack", dtype=object)
-    rates: dict[tuple[int, int], FloatArray] = {}
-    idx = np.arange(n)
-    for ev in report.events:
+    u0 = np.zeros(2) if start is None else np.asarray(start[0], dtype=float)
+    known = () if start is None else start[1].events
+    if report.events[:len(known)] != known:
+        return None  # not a drive from ``start``
+    names = np.full((2, n), "slack", dtype=object) if start is None else \
+        np.array(start[1].states, dtype=object)
+    rates: dict[tuple[int, int], FloatArray] = {
+        (int(a), int(b)): np.zeros(2) for a, b in zip(*np.nonzero(names == "stick"),
+                                                      strict=True)}
+    d = np.asarray(at.cables, dtype=float) - u0
+    k = int(np.argmax(np.abs(d)))
+    if abs(float(d[k])) <= 1e-12 * max(1.0, float(np.abs(u0).max())) and \
+            len(report.events) > len(known):
+        return None
+    drive = report.events[len(known):]
+    # d c/ds along the drive (from rest the load is ramped with the cables)
+    ramp = Command(d, at.force.copy() if start is None else np.zeros(2),
+                   at.moment if start is None else 0.0)
+    for ev in drive:
         j, e = (0 if ev.cable == "left" else 1), int(ev.eyelet)
         if ev.before != names[j, e]:
             return None  # not the history this walk rebuilds
         if ev.after == "stick":
             if ev.before not in ("slip-in", "slip-out"):
                 return None
-            s_star = float(ev.command[k]) / float(u[k])
-            here = _event_state(problem, ev, names)
-            if here is None:
-                return None
-            hj, he = np.nonzero(here.held)
-            rate = np.zeros(2)
-            for c in (0, 1):
-                du = np.zeros(2)
-                du[c] = s_star
-                prior = np.array([rates[(int(a), int(b))][c] for a, b in zip(hj, he,
-                                                                          strict=True)])
-                dalpha = friction_tangent(here, Command(du, np.zeros(2), 0.0), prior)
-                rate[c] = float(here.ev.drho[j] @ (dalpha * (idx >= e)))
-            rates[(j, e)] = rate
+            s_star = (float(ev.command[k]) - float(u0[k])) / float(d[k])
+            if s_star <= AT_START:  # stuck where the drive starts: it holds the start's length
+                rates[(j, e)] = np.zeros(2)
+            elif any(o is not ev and o.command == ev.command for o in drive):
+                # set off by another eyelet's event there (a cascade): no rate, which
+                # matters only if it is still held where one is needed (NaN spreads)
+                rates[(j, e)] = np.full(2, np.nan)
+            else:
+                rate = _stick_rate(problem, ev, names, rates, s_star, ramp)
+                if rate is None:
+                    return None
+                rates[(j, e)] = rate
         else:
             rates.pop((j, e), None)
         names[j, e] = ev.after
@@ -211,8 +250,37 @@ def held_rates(problem: Problem, eq: Equilibrium, at: Command) -> FloatArray | N
     hj, he = np.nonzero(final == "stick")
     if set(rates) != {(int(a), int(b)) for a, b in zip(hj, he, strict=True)}:
         return None
-    return np.array([rates[(int(a), int(b))] for a, b in zip(hj, he, strict=True)]
-                    ).reshape(-1, 2)
+    out = np.array([rates[(int(a), int(b))] for a, b in zip(hj, he, strict=True)]
+                   ).reshape(-1, 2)
+    return out if np.all(np.isfinite(out)) else None
+
+
+def _stick_rate(problem: Problem, ev: EyeletEvent, names: np.ndarray,
+                rates: dict[tuple[int, int], FloatArray], s_star: float, ramp: Command
+                ) -> FloatArray | None:
+    """d l_e^ref/du (2,) of the eyelet that sticks at event ``ev`` (at s* of the drive
+    whose command moves at ``ramp``), the states before it ``names`` and the rates of
+    the references held there ``rates``: the tangent at the event for the command
+    s* e_j (:func:`held_rates`); NaN where the event is not where the cable stops
+    sliding through the eyelet (d l_e/ds not zero: the implicit function theorem
+    step does not apply), None where the state there is not found."""
+    here = _event_state(problem, ev, names)
+    if here is None:
+        return None
+    j, e = (0 if ev.cable == "left" else 1), int(ev.eyelet)
+    grad = here.ev.drho[j] * (np.arange(here.a.shape[0]) >= e)  # d l_e/dalpha
+    hj, he = np.nonzero(here.held)
+    rate = np.zeros(2)
+    for c in (0, 1):
+        du = np.zeros(2)
+        du[c] = s_star
+        prior = np.array([rates[(int(a), int(b))][c] for a, b in zip(hj, he, strict=True)])
+        rate[c] = float(grad @ friction_tangent(here, Command(du, np.zeros(2), 0.0), prior))
+    sliding = float(grad @ friction_tangent(here, ramp))  # held references: fixed along s
+    if abs(sliding) > ENVELOPE_RTOL * (float(np.abs(rate).sum()) / s_star) * float(
+            np.abs(ramp.cables).max()):
+        return np.full(2, np.nan)
+    return rate
 
 
 def _event_state(problem: Problem, ev: EyeletEvent, names: np.ndarray

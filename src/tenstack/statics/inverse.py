@@ -42,7 +42,7 @@ from tenstack.statics.continuation import Tracker
 from tenstack.statics.control import ControlMode, Mode, control_mode
 from tenstack.statics.equilibria import equilibrium, finish, state_of
 from tenstack.statics.friction import friction_mode
-from tenstack.statics.friction_jacobian import friction_jacobian
+from tenstack.statics.friction_jacobian import Start, friction_jacobian
 from tenstack.statics.model import FloatArray, StackModel, model
 from tenstack.statics.results import ContactEvent, Equilibrium
 
@@ -173,7 +173,7 @@ class FromState:
 
 
 def tip_jacobian(problem: Problem, eq: Equilibrium, u: FloatArray,
-                 from_rest: bool = False) -> FloatArray:
+                 from_rest: bool = False, start: Start | None = None) -> FloatArray:
     """d(x, y, theta)/du (3, 2) at equilibrium ``eq`` of command ``u`` (implicit function
     theorem: the control mode's tangent for a unit change of each cable).
 
@@ -184,7 +184,7 @@ def tip_jacobian(problem: Problem, eq: Equilibrium, u: FloatArray,
     first come down to its length (:func:`solve_commands` steps from there).
     """
     if problem.friction and eq.friction is not None:
-        return friction_jacobian(problem, eq, u, from_rest)
+        return friction_jacobian(problem, eq, u, from_rest, start)
     m, control = problem.m, problem.control
     st = state_of(m, eq)
     at = np.array(u, dtype=float)
@@ -292,7 +292,8 @@ def solve_commands(problem: Problem, forward: ForwardMap, target: Target,
     for _ in range(iterations):
         if err <= goal:
             break
-        J = target.rows(tip_jacobian(problem, eq, u, isinstance(forward, FromRest)))
+        J = target.rows(tip_jacobian(problem, eq, u, isinstance(forward, FromRest),
+                                     _drive_start(forward)))
         base = u.copy()
         if problem.mode == "length" and not problem.friction:
             # a slack cable is moved from just taut (its Jacobian column's point)
@@ -331,6 +332,14 @@ def solve_commands(problem: Problem, forward: ForwardMap, target: Target,
         if not accepted:
             break
     return Fit(u, eq, r, err, evals, events, "" if err <= goal else refused)
+
+
+def _drive_start(forward: ForwardMap) -> Start | None:
+    """Where a friction continuation's straight drive starts (its command and eyelet
+    report: the stick events on the way move the lengths held), else None."""
+    if isinstance(forward, FromState) and forward.start.friction is not None:
+        return (forward.u0, forward.start.friction)
+    return None
 
 
 def _damped(JTJ: FloatArray, d: FloatArray, g: FloatArray, damping: float) -> FloatArray | None:
