@@ -33,7 +33,8 @@ def main(budgets: list[int]) -> None:
     nsga = time.process_time() - t
     assert syn.best is not None
     print(f"NSGA-II {req.optimizer.generations} generations: {syn.best.tension:.6g} N, "
-          f"{syn.evaluations} designs, {nsga:.1f} s CPU")
+          f"{syn.evaluations} designs, {nsga:.1f} s CPU ({syn.evaluations / nsga:.1f} "
+          "designs/s)")
     rows = []
     for budget in budgets:
         t = time.process_time()
@@ -44,12 +45,15 @@ def main(budgets: list[int]) -> None:
                round(req.optimizer.generations * longest / nsga))
     t = time.process_time()
     base = pareto_search(replace(req, optimizer=replace(req.optimizer, generations=gens)))
+    cpu_base = time.process_time() - t
     assert base.best is not None
     print(f"baseline NSGA-II {gens} generations: {base.best.tension:.6g} N, "
-          f"{base.evaluations} designs, {time.process_time() - t:.1f} s CPU")
+          f"{base.evaluations} designs, {cpu_base:.1f} s CPU "
+          f"({base.evaluations / cpu_base:.1f} designs/s)")
     for budget, force, n, cpu in rows:
-        print(f"+ polish (budget {budget}): {force:.6g} N, {n} designs, {nsga + cpu:.1f} s "
-              f"CPU in all; force / baseline = {force / base.best.tension:.3f}")
+        print(f"+ polish (budget {budget}): {force:.6g} N, {n} designs "
+              f"({n / cpu:.1f} designs/s), {nsga + cpu:.1f} s CPU in all; force / baseline = "
+              f"{force / base.best.tension:.3f}")
 
 
 if __name__ == "__main__":
