@@ -36,7 +36,8 @@ def main(budgets: list[int]) -> None:
     rows = []
     for budget in budgets:
         t = time.process_time()
-        done = polish(syn.best, lambda x: evaluate(req, x), req, req.search.bounds, budget)
+        done = polish((syn.best, *syn.front), lambda x: evaluate(req, x), req, req.search.bounds,
+                      budget)
         rows.append((budget, done.best.tension, done.evaluations, time.process_time() - t))
     longest = nsga + max(r[3] for r in rows)
     gens = max(req.optimizer.generations,

@@ -125,20 +125,53 @@ def test_polish_reaches_a_known_constrained_minimum():
         return _Toy(x)
 
     bounds = [(0.0, 1.0), (0.0, 1.0), (3.0, 3.0)]
-    done = polish(_Toy((0.9, 0.9, 3.0)), judge, None, bounds, 200)
+    done = polish([_Toy((0.9, 0.9, 3.0))], judge, None, bounds, 200)
     assert done.improved and done.best.meets and done.evaluations == len(set(count)) <= 200
     # the minimum is the projection of (0.3, 0.6) on x0 + x1 = 1.2: (0.45, 0.75), 1.045
     assert done.best.tension == pytest.approx(1.045, abs=1e-6)
     np.testing.assert_allclose(done.best.x, (0.45, 0.75, 3.0), atol=1e-3)
-    assert polish(_Toy((0.9, 0.9, 3.0)), judge, None, bounds, 200) == done  # deterministic
+    assert polish([_Toy((0.9, 0.9, 3.0))], judge, None, bounds, 200) == done  # deterministic
+
+
+@dataclass(frozen=True)
+class _TwoBasins:
+    """Force min(1.2 + |x - p|^2, 1 + 4 |x - q|^2), p = (0.2, 0.2), q = (0.8, 0.8): the
+    smallest-force start can lie in the worse basin."""
+
+    x: tuple[float, ...]
+
+    @property
+    def tension(self) -> float:
+        x = np.asarray(self.x[:2])
+        return float(min(1.2 + np.sum((x - 0.2) ** 2), 1.0 + 4.0 * np.sum((x - 0.8) ** 2)))
+
+    meets = True
+
+    def violations(self, req: object, /) -> tuple[float, float, float, float]:
+        return (-1.0, -1.0, -1.0, -1.0)
+
+
+def test_polish_goes_on_from_the_best_of_several_starts():
+    """One run from the smallest-force start stays in its basin (1.2); the successive
+    halving over the starts finds the other basin's minimum (1.0) from a start that
+    needed more force."""
+    bounds = [(0.0, 1.0), (0.0, 1.0), (3.0, 3.0)]
+    a, b = _TwoBasins((0.25, 0.2, 3.0)), _TwoBasins((0.6, 0.6, 3.0))
+    assert a.tension < b.tension
+    alone = polish([a], _TwoBasins, None, bounds, 200)
+    assert alone.best.tension == pytest.approx(1.2, abs=1e-6)
+    both = polish([a, b], _TwoBasins, None, bounds, 200)
+    assert both.best.tension == pytest.approx(1.0, abs=1e-6) and both.evaluations <= 200
+    np.testing.assert_allclose(both.best.x, (0.8, 0.8, 3.0), atol=1e-3)
+    assert polish([b, a, a], _TwoBasins, None, bounds, 200) == both  # order, repeats
 
 
 def test_polish_keeps_its_budget_and_never_returns_a_failing_design():
     bounds = [(0.0, 1.0), (0.0, 1.0), (3.0, 3.0)]
-    short = polish(_Toy((0.9, 0.9, 3.0)), _Toy, None, bounds, 5)
+    short = polish([_Toy((0.9, 0.9, 3.0))], _Toy, None, bounds, 5)
     assert short.evaluations == 5 and short.best.meets
     bad = _Toy((0.1, 0.1, 3.0))  # does not meet: nothing to polish
-    assert polish(bad, _Toy, None, bounds, 50).best is bad
+    assert polish([bad], _Toy, None, bounds, 50).best is bad
     assert math.isfinite(short.best.tension)
 
 

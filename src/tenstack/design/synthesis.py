@@ -352,16 +352,17 @@ def synthesise(req: Requirements, backend: Backend | None = None,
 
 
 def _polish(syn: Synthesis) -> Synthesis:
-    """``syn`` with NSGA-II's smallest-force design polished by the local constrained
-    search (:func:`~tenstack.design.polish.polish`, here: its steps are sequential),
-    the polished design first on the front and chosen when it needs less force."""
+    """``syn`` with NSGA-II's smallest-force designs polished by the local constrained
+    search (:func:`~tenstack.design.polish.polish`, from the front's designs; here:
+    its steps are sequential), the polished design first on the front and chosen
+    when it needs less force."""
     from tenstack.design.polish import polish
 
     req = syn.requirements
     if syn.best is None:
         return syn
-    done = polish(syn.best, lambda x: evaluate(req, x), req, req.search.bounds,
-                  req.optimizer.polish)
+    done = polish((syn.best, *syn.front), lambda x: evaluate(req, x), req,
+                  req.search.bounds, req.optimizer.polish)
     if not done.improved:
         return replace(syn, polish_evaluations=done.evaluations)
     return replace(syn, front=(done.best, *syn.front), best=done.best, polished=done.best,
