@@ -124,7 +124,7 @@ def _study(cfg: Config, springs: Springs, progress: Callable[[int, int], None] |
         # claim (ii) on a spread of the optimal set, not just the chosen designs
         pick = np.unique(np.linspace(0, r.optimal_count - 1,
                                      min(cfg.samples_per_lambda, r.optimal_count)).astype(int))
-        sample = tuple(study_design(_optimal_segment({p: opt[p][j] for p in PARAMETERS}),
+        sample = tuple(study_design(_optimal_segment({p: float(opt[p][j]) for p in PARAMETERS}),
                                     springs) for j in pick)
         rows.append(StudyRow(
             lambda_=lam, alpha_sing_max=float(r.best_value), optimal_count=r.optimal_count,
