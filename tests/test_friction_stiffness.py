@@ -45,8 +45,9 @@ def _increment(pose, u, h):
 
 def _fd(pose, u):
     """Richardson of two forward steps: the O(h) term of the curved path cancels (the
-    solver's tolerance, about 1e-11 in the tip, bounds how small h can be)."""
-    h = 2e-4
+    solver's tolerance, about 1e-11 in the tip, bounds how small h can be: its noise
+    in the quotient is ~1e-11 / h, the O(h^2) term's at h = 5e-4 about as small)."""
+    h = 5e-4
     return 2.0 * _increment(pose, u, h / 2) - _increment(pose, u, h)
 
 

@@ -229,6 +229,17 @@ def chain(ey: Eyelets, a: FloatArray, held: BoolArray, sign: IntArray, actuator:
     return Chain(sigma, np.abs(sigma), T, fac, gov, dT)
 
 
+def wrap_rates(ey: Eyelets, a: FloatArray, da: FloatArray) -> FloatArray:
+    """d phi / ds (2, n): the rates of the wrap angles at pose ``a`` moving at ``da``
+    (0 where phi = 0, the kink of |sigma|: module docstring)."""
+    a = np.ascontiguousarray(a, np.float64)
+    psi, dpsi = _directions(a, ey.params, ey.size)
+    sigma, dprev, down = _wraps(a, psi, dpsi, ey.psi_in)
+    before = np.zeros_like(down)
+    before[:, 1:] = dprev[:, 1:] * da[:-1]
+    return np.asarray(np.sign(sigma) * (down * da + before))
+
+
 def beyond(rho: FloatArray) -> FloatArray:
     """l (2, n): the length of each cable beyond each eyelet, sum_{k >= e} rho_k."""
     return np.asarray(np.cumsum(rho[:, ::-1], axis=1)[:, ::-1])

@@ -48,8 +48,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tenstack.io.jsonio import json_ready
-from tenstack.statics.capstan import Chain, Eyelets, beyond, chain, material, stretch_rates
-from tenstack.statics.command import Command, load_rate
+from tenstack.statics.capstan import Chain, Eyelets, beyond, chain, material
 from tenstack.statics.compliance import stretch_rows, stretched
 from tenstack.statics.contacts import (
     Constraint,
@@ -326,64 +325,6 @@ def newton_friction(m: StackModel, s: Setting, a: FloatArray, lam: FloatArray,
         if not in_range(a):
             return Failure(Reason.LEFT_RANGE, "left the joint range |alpha| < pi")
     return Failure(Reason.NOT_CONVERGED, "Newton did not converge (eyelet friction)")
-
-
-def _tangent(st: FrictionState, du: Command) -> FloatArray:
-    """(d alpha / ds, d B / ds of the holding eyelets' multipliers): :func:`friction_tangent`."""
-    assert st.chain is not None
-    n = st.a.shape[0]
-    ch, ev = st.chain, st.ev
-    rate = load_rate(ev, du)
-    # the actuators' tensions act on the pieces before the first holding eyelet
-    rate = rate + np.einsum("j,ji->i", du.cables, ev.drho * ch.factor * (ch.governor < 0))
-    hj, he = np.nonzero(st.held)
-    hrate = np.zeros(len(hj) + len(st.contacts))
-    if st.active:
-        for r, (j, e) in enumerate(zip(hj, he, strict=True)):
-            if e == 0 and j in st.active:
-                hrate[r] = -du.cables[j]
-    try:
-        sol = np.linalg.solve(st.kkt, -np.concatenate([rate, hrate]))
-    except np.linalg.LinAlgError:
-        return np.zeros(n + len(hj))
-    return np.asarray(sol[:n + len(hj)])
-
-
-def friction_tangent(st: FrictionState, du: Command) -> FloatArray:
-    """d alpha / ds along a command moving at ``du`` with the eyelet states held.
-
-    The Newton matrix at ``st`` times the tangent balances the rate of the
-    residual: the actuators' tensions act on the pieces they govern (tension
-    control), the winches change the held length at the base (length control),
-    the load changes its terms.
-    """
-    return np.asarray(_tangent(st, du)[:st.a.shape[0]])
-
-
-def piece_rates(st: FrictionState, ey: Eyelets, du: Command, length: bool) -> FloatArray:
-    """(2, n): the rates of the pieces' unstretched lengths along ``du``, the eyelet
-    states held (their lengths' rates for an inextensible cable); ``length``: length
-    control (the commands are lengths, no actuator tension governs a piece)."""
-    n = st.a.shape[0]
-    sol = _tangent(st, du)
-    da = sol[:n]
-    if not ey.compliance:
-        return np.asarray(st.ev.drho * da)
-    assert st.chain is not None
-    ch = st.chain
-    w, dm = stretch_rates(ey, st.ev.rho, ch.tensions)
-    hj, he = np.nonzero(st.held)
-    # the rate of every piece's governor: an actuator's command, or a multiplier
-    gov = np.zeros((2, n))
-    for j in (0, 1):
-        for k in range(n):
-            g = int(ch.governor[j, k])
-            if g < 0:
-                gov[j, k] = 0.0 if length else du.cables[j]
-            else:
-                gov[j, k] = sol[n + int(np.flatnonzero((hj == j) & (he == g))[0])]
-    dT = np.einsum("jkm,m->jk", ch.dtension, da) + ch.factor * gov
-    return np.asarray(w * st.ev.drho * da + dm * dT)
 
 
 def residual_of(st: FrictionState, s: Setting) -> float:

@@ -51,11 +51,11 @@ from tenstack.statics.eyelets import (
     FrictionState,
     Setting,
     eyelet_states,
-    friction_tangent,
     newton_friction,
 )
 from tenstack.statics.failures import Failure
 from tenstack.statics.friction_fall import fall_path
+from tenstack.statics.friction_rates import friction_tangent, rate_states
 from tenstack.statics.model import Eval, FloatArray, StackModel, evaluate, model
 from tenstack.statics.return_mapping import finished, settle
 from tenstack.statics.solvers import NEWTON_MAXIT, Solved, State
@@ -116,7 +116,12 @@ class FrictionControl(ControlMode):
 
     def solve(self, m: StackModel, st: State, a: FloatArray, u: Command,
               maxit: int = NEWTON_MAXIT) -> Solved:
-        return settle(m, self.ey, self.friction_state(m, st, u), a, u, self.length, maxit)
+        """The step from ``st`` to ``u``: its return mapping starts from the states
+        consistent along the step (:func:`tenstack.statics.friction_rates.rate_states`)."""
+        fs = self.friction_state(m, st, u)
+        du = Command(u.cables - fs.command, u.force - fs.load[:2], u.moment - float(fs.load[2]))
+        trial = rate_states(m, self.ey, fs, du, self.length)
+        return settle(m, self.ey, fs, a, u, self.length, maxit, trial=trial)
 
     def tangent(self, m: StackModel, st: State, du: Command,
                 u: Command | None = None) -> FloatArray:

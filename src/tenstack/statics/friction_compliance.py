@@ -11,7 +11,7 @@ the actuator tensions are held, active contacts hold. For every set S of
 slipping eyelets that stick, the response is linear, d(x, y) = T_S dF, from the
 Newton matrix of :func:`~tenstack.statics.eyelets.newton_friction` with those
 eyelets holding (the rate of the equilibrium's residual and constraints
-balanced, as :func:`~tenstack.statics.eyelets.friction_tangent` does for a
+balanced, as :func:`~tenstack.statics.friction_rates.friction_tangent` does for a
 command); S is consistent for the directions where every eyelet kept slipping
 slides its way and every eyelet of S moves into the cone -- linear
 inequalities c . u >= 0 in the direction u of dF, so each S holds on an arc

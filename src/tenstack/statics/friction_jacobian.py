@@ -3,7 +3,7 @@
 :func:`~tenstack.statics.inverse.tip_jacobian` gives d(x, y, theta)/du at an
 equilibrium; with eyelet friction it is :func:`friction_jacobian`: the tangent
 of the friction equilibrium with its eyelet states held
-(:func:`~tenstack.statics.eyelets.friction_tangent`).
+(:func:`~tenstack.statics.friction_rates.friction_tangent`).
 """
 
 from __future__ import annotations
@@ -18,8 +18,9 @@ from tenstack.statics.command import Command
 from tenstack.statics.continuation import rest_pose
 from tenstack.statics.control import ControlMode
 from tenstack.statics.equilibria import state_of
-from tenstack.statics.eyelets import SLIP_IN, SLIP_OUT, FrictionState, friction_tangent
+from tenstack.statics.eyelets import SLIP_IN, SLIP_OUT, FrictionState
 from tenstack.statics.friction import FrictionControl
+from tenstack.statics.friction_rates import friction_tangent
 from tenstack.statics.model import FloatArray
 from tenstack.statics.results import Equilibrium
 from tenstack.statics.solvers import State
@@ -32,7 +33,7 @@ def friction_jacobian(problem: Problem, eq: Equilibrium, u: FloatArray,
                       from_rest: bool = False) -> FloatArray:
     """d(x, y, theta)/du (3, 2) with eyelet friction: the tangent of the friction
     equilibrium ``eq`` (its eyelet states, read back from its report, held) for a unit
-    change of each cable (:func:`~tenstack.statics.eyelets.friction_tangent`).
+    change of each cable (:func:`~tenstack.statics.friction_rates.friction_tangent`).
 
     It is the exact derivative of :class:`FromState` (a continuation keeps the
     states), and of the from-rest loading map (:class:`FromRest`) wherever no

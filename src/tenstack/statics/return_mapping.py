@@ -44,9 +44,13 @@ from tenstack.statics.eyelets import (
     Setting,
     eyelet_states,
     newton_friction,
-    piece_rates,
 )
 from tenstack.statics.failures import Failure, Reason
+from tenstack.statics.friction_rates import (
+    IMPENDING_CONE_RTOL,
+    IMPENDING_RTOL,
+    sliding_rates,
+)
 from tenstack.statics.model import FloatArray, StackModel, evaluate
 from tenstack.statics.solvers import ACTIVE_SET_ROUNDS, Solved, State
 
@@ -54,8 +58,6 @@ from tenstack.statics.solvers import ACTIVE_SET_ROUNDS, Solved, State
 SLIDE_RTOL = 1e-12
 #: A sticking eyelet slips once its tension ratio leaves the cone by this (relative).
 CONE_RTOL = 1e-11
-#: A rate of sliding below this fraction of the rates of the pieces' lengths is none.
-RATE_RTOL = 1e-9
 #: A step of the commanded lengths below this x size may settle a cable going taut
 #: untracked (:func:`settle`).
 UNTRACKED_RTOL = 1e-9
@@ -83,11 +85,13 @@ def finished(st: FrictionState, ey: Eyelets, length: bool, winch: np.ndarray,
 
 def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: Command,
            length: bool, maxit: int, cons: tuple[Constraint, ...] | None = None,
-           mu: FloatArray | None = None) -> Solved:
+           mu: FloatArray | None = None, trial: FrictionState | None = None) -> Solved:
     """The equilibrium for ``u`` near a0, the eyelet states consistent (module docstring).
 
     ``prev`` is the equilibrium the step starts from: its states are the
-    trial, its lengths beyond every eyelet the references of those that stick.
+    trial (or ``trial``'s, at its pose: the states of the rate problem,
+    :func:`tenstack.statics.friction_rates.rate_states`), its lengths beyond
+    every eyelet the references of those that stick.
 
     Length control, a compliant cable going taut in the step: where the states
     cannot be made consistent, they are sought again without asking that
@@ -102,11 +106,11 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
     continuation's halving reaches only where every longer step failed: a
     path that settled before is unchanged.
     """
-    first = _settle(m, ey, prev, a0, u, length, maxit, cons, mu, False)
+    first = _settle(m, ey, prev, a0, u, length, maxit, cons, mu, False, trial)
     short = float(np.abs(u.cables - prev.command).max()) <= UNTRACKED_RTOL * ey.size
     if isinstance(first, Failure) and short and length and ey.compliance and bool(
             prev.slack.any()):
-        again = _settle(m, ey, prev, a0, u, length, maxit, cons, mu, True)
+        again = _settle(m, ey, prev, a0, u, length, maxit, cons, mu, True, trial)
         if isinstance(again, State):
             return again
     return first
@@ -114,12 +118,13 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
 
 def _settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: Command,
             length: bool, maxit: int, cons: tuple[Constraint, ...] | None,
-            mu: FloatArray | None, untracked: bool) -> Solved:
+            mu: FloatArray | None, untracked: bool, trial: FrictionState | None) -> Solved:
     """:func:`settle`; ``untracked``: a cable gone taut in the step is not asked whether
     its sliding turned within it."""
     n = m.n
     start = beyond(material(ey, prev.ev.rho, prev.pieces))
-    held, sign, winch = prev.held.copy(), prev.sign.copy(), prev.winch.copy()
+    states = prev if trial is None else trial
+    held, sign, winch = states.held.copy(), states.sign.copy(), prev.winch.copy()
     lam = prev.pieces.copy()
     cons = prev.contacts if cons is None else tuple(cons)
     mus = prev.mu if mu is None else np.asarray(mu, float)
@@ -171,6 +176,9 @@ def _settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: 
             seen.clear()
         seen.add(key)
         s = Setting(ey, h, sign, slack, refs, np.zeros(2) if length else u.cables, u.load)
+        # a held eyelet starts from the tension it held with: in a nearly locked stack the
+        # multipliers are nearly free, and Newton would keep a tried slip state's tension
+        lam = np.where(h & prev.held, prev.pieces, lam)
         res = newton_friction(m, s, a, lam, cons, mus, act, maxit)
         if isinstance(res, Failure):
             if length and len(active) < 2 and res.reason is not Reason.ZERO_LENGTH:
@@ -302,6 +310,14 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool
     T, phi, mu = st.pieces, st.chain.phi, s.ey.mu
     ell = beyond(material(s.ey, st.ev.rho, T))
     tol_l = SLIDE_RTOL * s.ey.size
+    cone_rtol = CONE_RTOL
+    if du is None:
+        # stick and slip both contradicted: a sliding against the slip this small next
+        # to the step's motion is none, and so is a ratio this close outside the cone:
+        # the eyelet is on its cone's bound, impending slip (friction_rates)
+        taut = ~s.slack
+        tol_l = max(tol_l, IMPENDING_RTOL * float(np.abs(ell - start)[taut].sum()))
+        cone_rtol = IMPENDING_CONE_RTOL
     rate: FloatArray | None = None
     floor = 0.0
     locked: bool | None = None  # found when first needed (an SVD)
@@ -312,7 +328,7 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool
             t_low = s.actuator[j] if e == 0 else T[j, e - 1]
             if s.held[j, e]:
                 lo, hi = t_low * np.exp(-mu[j, e] * phi[j, e]), t_low * np.exp(mu[j, e] * phi[j, e])
-                tol = CONE_RTOL * (abs(t_low) + abs(T[j, e]))
+                tol = cone_rtol * (abs(t_low) + abs(T[j, e]))
                 if T[j, e] < lo - tol:
                     return j, e, SLIP_IN, False
                 if T[j, e] > hi + tol:
@@ -321,7 +337,7 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool
             moved = ell[j, e] - start[j, e]
             if abs(moved) <= tol_l and du is not None:
                 if rate is None:
-                    rate, floor = _sliding_rates(st, s.ey, du, length)
+                    rate, floor = sliding_rates(st, s.ey, du, length)
                 moved = float(rate[j, e])
                 moved = 0.0 if abs(moved) <= floor else 2.0 * tol_l * float(np.sign(moved))
             if (s.sign[j, e] == SLIP_IN and moved > tol_l) or \
@@ -333,7 +349,7 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool
             if du is None or fresh is None or fresh[j]:
                 continue
             if rate is None:
-                rate, floor = _sliding_rates(st, s.ey, du, length)
+                rate, floor = sliding_rates(st, s.ey, du, length)
             # (a rate below SLIDE_RTOL x size per unit step is none: bodies that lock
             # the stack leave only round-off)
             if float(rate[j, e]) * s.sign[j, e] > max(floor, tol_l):
@@ -342,16 +358,6 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool
                     continue
                 return j, e, 0, True
     return None
-
-
-def _sliding_rates(st: FrictionState, ey: Eyelets, du: Command,
-                   length: bool) -> tuple[FloatArray, float]:
-    """The rates of the (unstretched) lengths beyond the eyelets along ``du`` (states
-    held), and the rate below which there is none (RATE_RTOL x the pieces' rates; at a
-    fold the tangent is unbounded and so is this floor: no rate counts there)."""
-    with np.errstate(over="ignore", invalid="ignore"):
-        rates = piece_rates(st, ey, du, length)
-        return beyond(rates), float(np.abs(rates).sum()) * RATE_RTOL
 
 
 def _touches(m: StackModel, a_ref: FloatArray, st: FrictionState
