@@ -169,6 +169,9 @@ def test_the_damped_label_in_the_json_and_the_table(near_fold, capsys):
     assert main([*args, "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["stable"] and d["stability"] == DAMPED
+    # Hill's criterion fails (the symmetric part's smallest eigenvalue <= 0), the
+    # reduced Jacobian's eigenvalues all have positive real parts
+    assert d["min_eigenvalue"] <= 0 < d["min_real"]
     assert main(args) == 0
     assert "Hill's criterion not met" in capsys.readouterr().out
 
@@ -204,3 +207,28 @@ def test_reeling_both_compliant_cables_in_from_rest_starts(ea, reel):
     ev = evaluate(model(S_BEND_STACK), eq.alphas, eq.friction.pieces, np.zeros(3))
     assert material(ey, ev.rho, eq.friction.pieces).sum(axis=1) == pytest.approx(lengths,
                                                                                  abs=1e-12)
+
+
+def test_min_real_in_the_json_bounds_and_frictionless_limit(capsys):
+    """``min_real``: the smallest real part of the reduced Jacobian's eigenvalues.
+    Bendixson: it lies between the extreme eigenvalues of the symmetric part (the
+    smallest is ``min_eigenvalue``); with mu = 0 (compliant cables, the friction code
+    path) J is symmetric and it is ``min_eigenvalue``; without friction the key is
+    absent (the frictionless JSON unchanged)."""
+    import json
+
+    from tenstack.cli import main
+
+    args = ["stack", "equilibrium", "--h1", "0.2", "--h2", "1", "--h3", "0.2", "--l1", "1",
+            "--l2", "0.8", "--tensions", "2", "0.5", "--json"]
+    assert main([*args, "--friction", "0.1"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["stability"] == STABLE and d["min_eigenvalue"] <= d["min_real"]
+    eq = statics.equilibrium(S_BEND_STACK, tensions=(2.0, 0.5), cables=Cables(0.1))
+    assert eq.friction is not None and d["min_real"] == pytest.approx(eq.friction.min_real,
+                                                                      rel=1e-12)
+    assert main([*args, "--friction", "0", "--cable-stiffness", "1000"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["min_real"] == pytest.approx(d["min_eigenvalue"], rel=1e-9)
+    assert main(args) == 0
+    assert "min_real" not in json.loads(capsys.readouterr().out)

@@ -111,9 +111,13 @@ class EyeletReport:
     #: the stability verdict's label (:attr:`tenstack.statics.stability.Stability.label`):
     #: whether Hill's criterion holds or only the model's damping makes the pose stable
     stability: str = "stable"
+    #: the smallest real part of the reduced Jacobian's eigenvalues
+    #: (:func:`tenstack.statics.stability.smallest_real_part`; NaN: no free motion)
+    min_real: float = float("nan")
 
     def to_dict(self) -> dict[str, object]:
-        """The JSON keys: ``piece_tensions``, ``wrap_angles``, ``eyelets`` per cable."""
+        """The JSON keys: ``piece_tensions``, ``wrap_angles``, ``eyelets`` per cable, the
+        ``stability`` label and ``min_real`` (null where no free motion is left)."""
         def rows(v: FloatArray) -> dict[str, list[float | None]]:
             return {side: [None if not np.isfinite(x) else float(x) for x in v[j]]
                     for j, side in enumerate(("left", "right"))}
@@ -124,7 +128,7 @@ class EyeletReport:
             "tension_ratios": rows(self.ratio),
             "eyelets": {"left": list(self.states[0]), "right": list(self.states[1])},
             "eyelet_events": [e.to_dict() for e in self.events],
-            "stability": self.stability}
+            "stability": self.stability, "min_real": json_ready(self.min_real)}
         if self.unstretched is not None:
             out["unstretched_lengths"] = [float(v) for v in self.unstretched]
         return out

@@ -59,7 +59,7 @@ from tenstack.statics.friction_rates import friction_tangent, rate_states
 from tenstack.statics.model import Eval, FloatArray, StackModel, evaluate, model
 from tenstack.statics.return_mapping import finished, settle
 from tenstack.statics.solvers import NEWTON_MAXIT, Solved, State
-from tenstack.statics.stability import stability
+from tenstack.statics.stability import smallest_real_part, stability
 
 
 class FrictionControl(ControlMode):
@@ -221,7 +221,7 @@ class FrictionControl(ControlMode):
             self.ey, fs.ev.rho, fs.pieces).sum(axis=1)
         return EyeletReport(fs.lam.copy(), fs.pieces.copy(), fs.chain.phi.copy(),
                             fs.chain.sigma.copy(), eyelet_states(fs), ratio, fs.history,
-                            unstretched, stability(m, fs).label)
+                            unstretched, stability(m, fs).label, smallest_real_part(fs))
 
     def resume(self, m: StackModel, st: State, report: EyeletReport | None,
                u: Command) -> State:

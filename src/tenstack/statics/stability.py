@@ -119,6 +119,17 @@ def stability(m: StackModel, st: State) -> Stability:
     return Stability(re > tol, w, hill=False, min_real=re)
 
 
+def smallest_real_part(st: State) -> float:
+    """The smallest real part of the eigenvalues of the reduced Jacobian Z^T J Z (the
+    rate of the slowest return under the model's uniform damping, per unit damping:
+    module docstring), whether or not Hill's criterion needed it; NaN for a gradient
+    system or a stack with no free motion left."""
+    jr = reduced_jacobian(st)
+    if jr is None or jr.size == 0:
+        return float("nan")
+    return float(np.linalg.eigvals(jr).real.min())
+
+
 def is_stable(m: StackModel, st: State) -> bool:
     """:func:`stability`'s verdict."""
     return stability(m, st).stable
