@@ -6,21 +6,28 @@ equilibrium. Without friction that is a descent of Pi
 gradient (the capstan factors depend on alpha), and a fold of the friction
 branch need not be a fold of Pi with the piece tensions frozen (the frozen
 problem can still have a minimum where the branch folds), so the fall is
-followed as a damped motion instead: every eyelet slipping the way its cable
-moves (towards the actuator where the length beyond it shrinks), the pose
-moves by
+followed as the motion under the model's damping -- uniform viscous damping of
+the joint angles, the damping behind the stability label
+:data:`~tenstack.statics.stability.DAMPED` --
 
-    delta alpha = -(S + c I)^-1 r(alpha),
+    c d alpha / dt = -r(alpha),
 
-r the equilibrium residual of virtual work, S the symmetric part of its
-Jacobian and c >= 0 the least shift that makes S + c I positive definite (a
-modified Newton step: a descent direction of the motion, never towards an
-unstable equilibrium), the step at most :data:`MAX_STEP` rad, the segments'
-stops held (a joint that reaches its stop stays there). The motion ends where
-the step is below :data:`STEP_TOL`; the landing is then solved with its
-eyelet states by :func:`tenstack.statics.friction.settle`. Where two bodies of
-different segments are about to meet, the motion stops and a descent with the
-piece tensions of that pose frozen (which stops at bodies,
+r the equilibrium residual of virtual work, every eyelet slipping the way its
+cable has moved since the fold (towards the actuator where the length beyond
+it shrank), the segments' stops held (a joint that reaches its stop stays there
+while the force presses it on). It is integrated (c = 1; the landing does not
+depend on c) by linearly implicit Euler, (I / h + J) delta = r with the full,
+non-symmetric Jacobian J, its time step h controlled by step doubling to a
+local error of :data:`FLOW_TOL` rad (and a move of :data:`MAX_STEP`): stiff
+where the stack is stiff, and Newton's step once h is long near the landing,
+but on the motion's own path, so it lands in the basin the motion does. (It
+replaced a modified Newton step -(S + c I)^-1 r, S the symmetric part of J and
+c the least shift making it positive definite: a descent direction, but not
+the motion's path, and a basin of its own.) The motion ends where a step moves
+less than :data:`STEP_TOL`; the landing is then solved with its eyelet states by
+:func:`tenstack.statics.return_mapping.settle`. Where two bodies of different
+segments are about to meet, the motion stops and a descent with the piece
+tensions of that pose frozen (which stops at bodies,
 :mod:`tenstack.statics.descent`) finishes the fall, off the fold.
 """
 
@@ -39,8 +46,14 @@ from tenstack.statics.solvers import feasible_here
 MAX_STEP = 0.05
 #: The fall ends where a step moves less than this [rad].
 STEP_TOL = 1e-11
-#: Steps of the fall at most.
-MAX_STEPS = 300
+#: Steps of the fall at most (tried steps, accepted or halved).
+MAX_STEPS = 400
+#: Local error of the path per step at most [rad] (step doubling).
+FLOW_TOL = 1e-3
+#: The first time step, and the smallest, in units of the stiffness scale's time
+#: (1 / (k size^2 + |T| size) with unit damping).
+FIRST_TIME = 0.1
+MIN_TIME = 1e-8
 #: Newton iterations for a compliant cable's tension at one pose of the fall.
 WINCH_MAXIT = 50
 
@@ -69,28 +82,30 @@ def fall_path(m: StackModel, ey: Eyelets, fs: FrictionState, a0: FloatArray,
     lam = np.zeros((2, n))
     if winch is not None:
         lam[:, 0] = fs.pieces[:, 0]
+
+    def forces(at: FloatArray) -> tuple[FloatArray, FloatArray]:
+        if winch is not None:
+            return _winch_forces(m, ey, at, sign, winch, load, lam)
+        ch = chain(ey, at, held, sign, actuator, np.zeros((2, n)), slack)
+        ev = evaluate(m, at, ch.tensions, load)
+        return ev.grad, ev.hess + np.einsum("ji,jim->im", ev.drho, ch.dtension)
+
+    h = FIRST_TIME / scale  # the motion's time step (damping c = 1: time per unit c)
     for _ in range(MAX_STEPS):
-        if winch is None:
-            ch = chain(ey, a, held, sign, actuator, np.zeros((2, n)), slack)
-            ev = evaluate(m, a, ch.tensions, load)
-            r = ev.grad
-            J = ev.hess + np.einsum("ji,jim->im", ev.drho, ch.dtension)
-        else:
-            r, J = _winch_forces(m, ey, a, sign, winch, load, lam)
-        S = 0.5 * (J + J.T)
+        r, J = forces(a)
         at_stop = np.abs(a) >= stops - 1e-15
         # a joint on its stop stays there while the force presses it on
-        fixed = at_stop & (np.sign(a) * -r > 0)
-        free = ~fixed
-        d = np.zeros(n)
-        if free.any():
-            Sf = S[np.ix_(free, free)]
-            w = float(np.linalg.eigvalsh(Sf)[0])
-            c = max(0.0, -2.0 * w) + 1e-6 * scale
-            d[free] = np.linalg.solve(Sf + c * np.eye(int(free.sum())), r[free])
+        free = ~(at_stop & (np.sign(a) * -r > 0))
+        # one step h and two of h/2 of linearly implicit Euler: their difference is the
+        # local error of the path (step doubling); the two halves are taken
+        d1 = _implicit(J, r, free, h)
+        mid = np.clip(a - _implicit(J, r, free, 0.5 * h), -stops, stops)
+        r2, J2 = forces(mid)
+        d = (a - mid) + _implicit(J2, r2, free, 0.5 * h)
         big = float(np.abs(d).max())
-        if big > MAX_STEP:
-            d *= MAX_STEP / big
+        if (float(np.abs(d - d1).max()) > FLOW_TOL or big > MAX_STEP) and h > MIN_TIME / scale:
+            h *= 0.5
+            continue
         nxt = np.clip(a - d, -stops, stops)
         on = tuple(Stop(int(i), 1 if nxt[i] > 0 else -1)
                    for i in np.flatnonzero(np.abs(nxt) >= stops - 1e-15))
@@ -101,7 +116,23 @@ def fall_path(m: StackModel, ey: Eyelets, fs: FrictionState, a0: FloatArray,
         sign = np.where(moved <= 0, SLIP_IN, SLIP_OUT)
         if big <= STEP_TOL:
             break
+        if float(np.abs(d - d1).max()) <= 0.25 * FLOW_TOL:
+            h *= 2.0
     return a, sign, _on_stops(m, a), True
+
+
+def _implicit(J: FloatArray, r: FloatArray, free: np.ndarray, h: float) -> FloatArray:
+    """The move of one linearly implicit Euler step of alpha' = -r over time h, the
+    joints not ``free`` held: (I / h + J) d = r on the free ones (the whole J, not
+    its symmetric part: the motion's own linearisation)."""
+    d = np.zeros(r.shape[0])
+    if free.any():
+        Jf = J[np.ix_(free, free)]
+        try:
+            d[free] = np.linalg.solve(Jf + np.eye(int(free.sum())) / h, r[free])
+        except np.linalg.LinAlgError:
+            d[free] = h * r[free]  # I/h + J singular at this h: the explicit step
+    return d
 
 
 def _winch_forces(m: StackModel, ey: Eyelets, a: FloatArray, sign: np.ndarray,

@@ -1,0 +1,67 @@
+"""The fall after a fold with friction follows the motion under the model's damping.
+
+The stability label "stable under the model's damping" and the fall past a fold
+rest on one model: uniform viscous damping of the joint angles, c alpha' = -r
+(docs/assumptions.md). The latching design at mu = 0.3 folds at T = 0.1728063;
+released past it (T = 0.18) from the fold's pose kicked along its soft mode, the
+fall (statics.friction_fall) lands where that motion, integrated independently
+(Radau, to 1e-9), does: on C's stop, A and B where the force balances.
+"""
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from tenstack import statics
+from tenstack.model.cables import Cables
+from tenstack.model.segment import Segment
+from tenstack.model.stack import Stack
+from tenstack.statics.capstan import Eyelets, chain
+from tenstack.statics.command import Command
+from tenstack.statics.control import TensionControl
+from tenstack.statics.equilibria import state_of
+from tenstack.statics.friction import friction_mode
+from tenstack.statics.friction_fall import fall_path
+from tenstack.statics.model import evaluate, model
+from tenstack.statics.stability import softest_mode
+
+LATCH = Stack.regular(Segment(0.6, 0.25, 0.7, 1.0, 0.5), 3)
+NEAR_FOLD = 0.172806
+
+
+def test_the_fall_lands_where_the_uniformly_damped_motion_does():
+    cab = Cables(0.3)
+    eq = statics.equilibrium(LATCH, tensions=(NEAR_FOLD, 0.0), cables=cab)
+    assert eq.success and eq.friction is not None
+    m = model(LATCH)
+    mode = friction_mode(TensionControl(), LATCH, cab)
+    u = Command.of((NEAR_FOLD, 0.0), np.zeros(3))
+    fs = mode.resume(m, state_of(m, eq), eq.friction, u)  # type: ignore[attr-defined]
+    ey = Eyelets.build(LATCH, cab)
+    past = np.array([0.18, 0.0])  # the branch has folded: no equilibrium near the pose
+    a0 = fs.a + 1e-3 * softest_mode(fs)
+    landed, sign, stops, free = fall_path(m, ey, fs, a0, past, np.zeros(3))
+    assert free and [s.segment for s in stops] == [2]
+    assert np.all(sign[0] == fs.sign[0])  # the loaded cable slid in all the way
+
+    def force(a):  # r(alpha), the left cable slipping in at every eyelet (the right slack)
+        ch = chain(ey, a, np.zeros((2, 3), bool), fs.sign, past, np.zeros((2, 3)),
+                   past <= 0)
+        return evaluate(m, a, ch.tensions, np.zeros(3)).grad
+
+    stop = m.stops[2]
+
+    def hit(_t, a):
+        return stop - a[2]
+
+    hit.terminal = True  # type: ignore[attr-defined]
+    first = solve_ivp(lambda _t, a: -force(a), (0.0, 1e3), a0, method="Radau",
+                      rtol=1e-9, atol=1e-12, events=hit)
+    assert first.status == 1  # C reaches its stop, and stays: the force presses it on
+    ab = first.y[:2, -1]
+    assert force(np.array([*ab, stop]))[2] < 0
+    rest = solve_ivp(lambda _t, x: -force(np.array([*x, stop]))[:2], (0.0, 200.0), ab,
+                     method="Radau", rtol=1e-9, atol=1e-12)
+    want = np.array([*rest.y[:, -1], stop])
+    assert np.abs(force(want)[:2]).max() < 1e-8
+    assert np.abs(landed - want).max() < 1e-7
+    assert np.abs(landed - fs.a).max() > 0.25  # a snap, not a creep
