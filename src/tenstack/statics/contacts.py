@@ -42,7 +42,9 @@ from tenstack.kinematics.clearance import (
     Feature,
     feature_distance,
     feature_point,
+    feature_valid,
     smallest_gap,
+    touching,
 )
 from tenstack.model.stack import segment_names
 from tenstack.statics.model import FloatArray, StackModel, local_vertex
@@ -267,3 +269,29 @@ def feasibility(m: StackModel, a: FloatArray) -> Feasibility:
     ok = bool(np.all(np.abs(a) <= m.stops + tol)) and \
         smallest_gap(m.checks, a) >= m.clearance - tol
     return Feasibility(ok, low)
+
+
+def touches_to_add(m: StackModel, a_ref: FloatArray, a: FloatArray,
+                   contacts: tuple[Constraint, ...]) -> tuple[Constraint, ...] | None:
+    """``contacts`` of a pose ``a`` with the touches to add where bodies of different
+    segments come closer than c (the touching feature found from ``a_ref``, the
+    step's start), a touch's feature updated where it moved on, or None (none to
+    change). (The friction return mapping's active set of contacts.)"""
+    tol = ACTIVATE_RTOL * m.size
+    cons = contacts
+    P = None
+    if any(isinstance(c, Touch) for c in cons):
+        P = m.bodies.positions(a)
+        cons = tuple(Touch(feature_valid(c.feature, P)) if isinstance(c, Touch) else c
+                     for c in contacts)
+        if any(x.key != y.key for x, y in zip(cons, contacts, strict=True)):
+            return cons
+    if smallest_gap(m.checks, a) >= m.clearance - tol:
+        return None
+    if P is None:
+        P = m.bodies.positions(a)
+    on = {c.key for c in cons}
+    P_ref = m.bodies.positions(a_ref)
+    new = [t for t in (Touch(f) for f in touching(m.checks, P_ref, P, m.clearance, tol))
+           if t.key not in on]
+    return (*cons, *new) if new else None

@@ -42,13 +42,15 @@ not a snap-through).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
 
 from tenstack.io.jsonio import json_ready
+from tenstack.model.stack import segment_names
 from tenstack.statics.capstan import Chain, Eyelets, beyond, chain, material
+from tenstack.statics.command import Command
 from tenstack.statics.compliance import stretch_rows, stretched
 from tenstack.statics.contacts import (
     Constraint,
@@ -220,6 +222,24 @@ def eyelet_states(st: FrictionState) -> tuple[tuple[str, ...], tuple[str, ...]]:
                 row.append("slip-in" if s == SLIP_IN else "slip-out")
         out.append(tuple(row))
     return out[0], out[1]
+
+
+def eyelet_events(m: StackModel, prev: FrictionState, new: FrictionState, winch: np.ndarray,
+            u: Command) -> tuple[EyeletEvent, ...]:
+    """The eyelets whose state differs between ``prev`` and ``new``."""
+    before = eyelet_states(prev)
+    after = eyelet_states(replace(new, winch=np.asarray(winch, np.int64)))
+    names = segment_names(m.n)
+    out = []
+    for j, side in enumerate(("left", "right")):
+        for e in range(m.n):
+            if before[j][e] != after[j][e]:
+                t_low = new.lam[j] if e == 0 else new.pieces[j, e - 1]
+                ratio = float(new.pieces[j, e] / t_low) if t_low != 0 else float("nan")
+                out.append(EyeletEvent(side, e, "base" if e == 0 else f"{names[e - 1]} plate",
+                                       before[j][e], after[j][e], u.values(),
+                                       tuple(float(v) for v in new.a), ratio))
+    return tuple(out)
 
 
 @dataclass(frozen=True)

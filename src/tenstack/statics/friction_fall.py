@@ -63,7 +63,8 @@ def fall_path(m: StackModel, ey: Eyelets, fs: FrictionState, a0: FloatArray,
               ) -> tuple[FloatArray, np.ndarray, tuple[Stop, ...], bool]:
     """(landing pose, slip directions (2, n), the stops it lands on, whether it landed)
     of the fall from a0 (module docstring); not landed: the motion stopped where two
-    bodies of different segments are about to meet.
+    bodies of different segments are about to meet, or had not settled after
+    :data:`MAX_STEPS` (it used to be called landed there, mid-motion).
 
     Tension control: ``actuator`` the actuators' tensions; ``fs`` the equilibrium
     the fall leaves (its lengths beyond the eyelets give the slip directions).
@@ -115,10 +116,12 @@ def fall_path(m: StackModel, ey: Eyelets, fs: FrictionState, a0: FloatArray,
         moved = beyond(evaluate(m, a, np.zeros(2), load).rho) - start
         sign = np.where(moved <= 0, SLIP_IN, SLIP_OUT)
         if big <= STEP_TOL:
-            break
+            return a, sign, _on_stops(m, a), True
         if float(np.abs(d - d1).max()) <= 0.25 * FLOW_TOL:
             h *= 2.0
-    return a, sign, _on_stops(m, a), True
+    # the motion has not settled (an eyelet's slip direction chattering: its cable's
+    # length beyond it barely moving, where it would stick): a descent finishes it
+    return a, sign, _on_stops(m, a), False
 
 
 def _implicit(J: FloatArray, r: FloatArray, free: np.ndarray, h: float) -> FloatArray:

@@ -31,18 +31,16 @@ from dataclasses import replace
 
 import numpy as np
 
-from tenstack.kinematics.clearance import feature_valid, smallest_gap, touching
-from tenstack.model.stack import segment_names
 from tenstack.statics.capstan import Eyelets, beyond, material
 from tenstack.statics.command import Command
-from tenstack.statics.contacts import ACTIVATE_RTOL, Constraint, Touch
+from tenstack.statics.contacts import Constraint, touches_to_add
 from tenstack.statics.eyelets import (
     SLIP_IN,
     SLIP_OUT,
     EyeletEvent,
     FrictionState,
     Setting,
-    eyelet_states,
+    eyelet_events,
     newton_friction,
 )
 from tenstack.statics.failures import Failure, Reason
@@ -67,6 +65,10 @@ UNTRACKED_RTOL = 1e-9
 GOING_TAUT = ("a cable going taut under friction has no consistent eyelet state: slipping "
               "in contradicts its sliding, slipping out needs a negative tension (then it "
               "is slack and too long), sticking over-constrains the stack")
+
+
+#: The loop's changes went round (:func:`settle` then changes one eyelet first).
+CYCLE = "eyelet states cycle (a degenerate command)"
 
 
 def finished(st: FrictionState, ey: Eyelets, length: bool, winch: np.ndarray,
@@ -105,6 +107,9 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
     only at a step below :data:`UNTRACKED_RTOL` x size, which the
     continuation's halving reaches only where every longer step failed: a
     path that settled before is unchanged.
+
+    Where changing one eyelet at a time cycles, the loop is started again from the
+    trial with one eyelet changed, base first (:func:`_one_changed`).
     """
     first = _settle(m, ey, prev, a0, u, length, maxit, cons, mu, False, trial)
     short = float(np.abs(u.cables - prev.command).max()) <= UNTRACKED_RTOL * ey.size
@@ -113,7 +118,36 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
         again = _settle(m, ey, prev, a0, u, length, maxit, cons, mu, True, trial)
         if isinstance(again, State):
             return again
+    if isinstance(first, Failure) and first.message == CYCLE:
+        for other in _one_changed(ey, prev if trial is None else trial, length):
+            again = _settle(m, ey, prev, a0, u, length, maxit, cons, mu, False, other)
+            if isinstance(again, State):
+                return again
     return first
+
+
+def _one_changed(ey: Eyelets, st: FrictionState, length: bool) -> list[FrictionState]:
+    """``st`` with one eyelet in another state (stick, slip in, slip out), base first.
+
+    The loop changes the first contradicted eyelet, base first, and that can cycle
+    where another change is consistent: reeling both compliant cables (EA = 1000) in
+    from rest by (0.1, 0.05), the right cable's A-plate eyelet left its cone first
+    and its slip drove the left cable's A-plate eyelet against its slip, round and
+    round, while its B-plate eyelet slipping out is consistent.
+    """
+    out = []
+    for e in range(st.held.shape[1]):
+        for j in (0, 1):
+            if st.slack[j] or ey.mu[j, e] == 0 or (length and e == 0):
+                continue
+            now = 0 if st.held[j, e] else int(st.sign[j, e])
+            for state in (0, SLIP_IN, SLIP_OUT):
+                if state != now:
+                    held, sign = st.held.copy(), st.sign.copy()
+                    held[j, e] = state == 0
+                    sign[j, e] = sign[j, e] if state == 0 else state
+                    out.append(replace(st, held=held, sign=sign))
+    return out
 
 
 def _settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: Command,
@@ -163,7 +197,7 @@ def _settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: 
             if not by_rate:
                 if toggled:
                     return Failure(Reason.DEGENERATE, GOING_TAUT)
-                return Failure(Reason.DEGENERATE, "eyelet states cycle (a degenerate command)")
+                return Failure(Reason.DEGENERATE, CYCLE)
             if turned:
                 # an eyelet turned within the step (it slid its way, then against it):
                 # neither state holds at the step's end; the continuation halves the
@@ -232,13 +266,13 @@ def _settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: 
                 sign[j, e] = state
             continue
         if bodies:
-            grown = _touches(m, prev.a, res)
+            grown = touches_to_add(m, prev.a, res.a, res.contacts)
             if grown is not None:
                 cons, mus = grown, np.concatenate([mus, np.zeros(len(grown) - len(cons))])
                 continue
         done = replace(res, held=h, sign=sign.copy())
         return finished(done, ey, length, winch, u,
-                         prev.history + _events(m, prev, done, winch, u))
+                         prev.history + eyelet_events(m, prev, done, winch, u))
     return Failure(Reason.DEGENERATE, "no consistent eyelet states")
 
 
@@ -358,45 +392,3 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool
                     continue
                 return j, e, 0, True
     return None
-
-
-def _touches(m: StackModel, a_ref: FloatArray, st: FrictionState
-             ) -> tuple[Constraint, ...] | None:
-    """Contacts to add where bodies of different segments come closer than c (the
-    touching feature found from the step's start), or None."""
-    tol = ACTIVATE_RTOL * m.size
-    cons = st.contacts
-    P = None
-    if any(isinstance(c, Touch) for c in cons):
-        P = m.bodies.positions(st.a)
-        cons = tuple(Touch(feature_valid(c.feature, P)) if isinstance(c, Touch) else c
-                     for c in st.contacts)
-        if any(x.key != y.key for x, y in zip(cons, st.contacts, strict=True)):
-            return cons
-    if smallest_gap(m.checks, st.a) >= m.clearance - tol:
-        return None
-    if P is None:
-        P = m.bodies.positions(st.a)
-    on = {c.key for c in cons}
-    P_ref = m.bodies.positions(a_ref)
-    new = [t for t in (Touch(f) for f in touching(m.checks, P_ref, P, m.clearance, tol))
-           if t.key not in on]
-    return (*cons, *new) if new else None
-
-
-def _events(m: StackModel, prev: FrictionState, new: FrictionState, winch: np.ndarray,
-            u: Command) -> tuple[EyeletEvent, ...]:
-    """The eyelets whose state differs between ``prev`` and ``new``."""
-    before = eyelet_states(prev)
-    after = eyelet_states(replace(new, winch=np.asarray(winch, np.int64)))
-    names = segment_names(m.n)
-    out = []
-    for j, side in enumerate(("left", "right")):
-        for e in range(m.n):
-            if before[j][e] != after[j][e]:
-                t_low = new.lam[j] if e == 0 else new.pieces[j, e - 1]
-                ratio = float(new.pieces[j, e] / t_low) if t_low != 0 else float("nan")
-                out.append(EyeletEvent(side, e, "base" if e == 0 else f"{names[e - 1]} plate",
-                                       before[j][e], after[j][e], u.values(),
-                                       tuple(float(v) for v in new.a), ratio))
-    return tuple(out)

@@ -1,0 +1,55 @@
+"""Reeling both compliant cables in from rest at EA = 1000 (issue 11): past the buckling.
+
+Both cables reeled in from the straight rest pose of the three-segment stack
+h = 0.2, 1, 0.2, l = 1, 0.8 (mu = 0.1, EA = 1000): the stretched cables' tensions
+grow like EA x stretch, past the tension at which the straight stack buckles (without
+friction, equal tensions: from T ~ 2-5 N each segment snaps to about 0.6 rad); while
+the plate eyelets stick, the stuck cable pieces hold it straight, and when one leaves
+its narrow cone (wrap angles ~ 5e-3) the stack snaps into an S-bend. Reeling in by
+(0.075, 0.025) now lands there (the return mapping's cycle at the right cable's A- and
+B-plate eyelets is resolved by changing one eyelet first: return_mapping.settle); it
+ended with a typed failure at s = 0.68. The larger reel-ins of the issue still end
+part-way (docs/assumptions.md).
+"""
+
+import numpy as np
+import pytest
+
+from tenstack import statics
+from tenstack.model.cables import Cables
+from tenstack.model.segment import Segment
+from tenstack.model.stack import Stack
+from tenstack.statics.capstan import Eyelets, material
+from tenstack.statics.model import evaluate, model
+
+STACK = Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3)
+
+
+@pytest.mark.slow
+def test_reeling_stiff_cables_in_snaps_past_the_buckling_into_a_stable_s_bend():
+    rest = statics.equilibrium(STACK, tensions=(0.0, 0.0)).lengths
+    lengths = rest - np.array((0.075, 0.025))
+    cab = Cables(0.1, stiffness=1000.0)
+    eq = statics.equilibrium(STACK, lengths=lengths, cables=cab)
+    assert eq.success and eq.stable and eq.feasible, eq.reason
+    assert eq.snaps  # the buckling is a snap-through
+    assert eq.alphas[0] < -0.1 < 0.1 < eq.alphas[1]  # an S-bend
+    assert statics.kkt_residual(STACK, eq) <= 1e-9
+    ey = Eyelets.build(STACK, cab)
+    ev = evaluate(model(STACK), eq.alphas, eq.friction.pieces, np.zeros(3))
+    assert material(ey, ev.rho, eq.friction.pieces).sum(axis=1) == pytest.approx(lengths,
+                                                                                 abs=1e-12)
+    # every slipping eyelet at the capstan ratio, every sticking one inside its cone
+    rep = eq.friction
+    for j in (0, 1):
+        ratio = rep.pieces[j] / np.concatenate([[rep.actuator[j]], rep.pieces[j, :-1]])
+        for e, state in enumerate(rep.states[j]):
+            bound = np.exp(0.1 * rep.wrap[j, e])
+            if e == 0:
+                continue  # the winch's side: the actuator tension follows from the piece
+            if state == "slip-in":
+                assert abs(ratio[e] * bound - 1.0) <= 1e-12
+            elif state == "slip-out":
+                assert abs(ratio[e] / bound - 1.0) <= 1e-12
+            else:
+                assert state == "stick" and 1 / bound <= ratio[e] <= bound
