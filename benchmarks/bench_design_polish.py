@@ -18,8 +18,9 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+from tenstack.design.candidate import evaluate
 from tenstack.design.polish import polish
-from tenstack.design.synthesis import _search, evaluate
+from tenstack.design.synthesis import pareto_search
 from tenstack.io.requirements import load_requirements
 
 REQ = Path(__file__).resolve().parents[1] / "examples" / "colon.toml"
@@ -28,27 +29,32 @@ REQ = Path(__file__).resolve().parents[1] / "examples" / "colon.toml"
 def main(budgets: list[int]) -> None:
     req = load_requirements(REQ)
     t = time.process_time()
-    syn = _search(req, None, 4, ())
+    syn = pareto_search(req)
     nsga = time.process_time() - t
     assert syn.best is not None
     print(f"NSGA-II {req.optimizer.generations} generations: {syn.best.tension:.6g} N, "
-          f"{syn.evaluations} designs, {nsga:.1f} s CPU")
+          f"{syn.evaluations} designs, {nsga:.1f} s CPU ({syn.evaluations / nsga:.1f} "
+          "designs/s)")
     rows = []
     for budget in budgets:
         t = time.process_time()
-        done = polish(syn.best, lambda x: evaluate(req, x), req, req.search.bounds, budget)
+        done = polish((syn.best, *syn.front), lambda x: evaluate(req, x), req, req.search.bounds,
+                      budget)
         rows.append((budget, done.best.tension, done.evaluations, time.process_time() - t))
     longest = nsga + max(r[3] for r in rows)
     gens = max(req.optimizer.generations,
                round(req.optimizer.generations * longest / nsga))
     t = time.process_time()
-    base = _search(replace(req, optimizer=replace(req.optimizer, generations=gens)), None, 4, ())
+    base = pareto_search(replace(req, optimizer=replace(req.optimizer, generations=gens)))
+    cpu_base = time.process_time() - t
     assert base.best is not None
     print(f"baseline NSGA-II {gens} generations: {base.best.tension:.6g} N, "
-          f"{base.evaluations} designs, {time.process_time() - t:.1f} s CPU")
+          f"{base.evaluations} designs, {cpu_base:.1f} s CPU "
+          f"({base.evaluations / cpu_base:.1f} designs/s)")
     for budget, force, n, cpu in rows:
-        print(f"+ polish (budget {budget}): {force:.6g} N, {n} designs, {nsga + cpu:.1f} s "
-              f"CPU in all; force / baseline = {force / base.best.tension:.3f}")
+        print(f"+ polish (budget {budget}): {force:.6g} N, {n} designs "
+              f"({n / cpu:.1f} designs/s), {nsga + cpu:.1f} s CPU in all; force / baseline = "
+              f"{force / base.best.tension:.3f}")
 
 
 if __name__ == "__main__":

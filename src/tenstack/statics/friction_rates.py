@@ -60,7 +60,8 @@ MAX_RATE_TRIALS = 64
 _CANDIDATE_MAXIT = 4
 
 
-def tangent_rates(st: FrictionState, du: Command) -> FloatArray:
+def tangent_rates(st: FrictionState, du: Command, refs: FloatArray | None = None
+                  ) -> FloatArray:
     """(d alpha / ds, d B / ds of the holding eyelets' multipliers): :func:`friction_tangent`."""
     assert st.chain is not None
     n = st.a.shape[0]
@@ -74,6 +75,8 @@ def tangent_rates(st: FrictionState, du: Command) -> FloatArray:
         for r, (j, e) in enumerate(zip(hj, he, strict=True)):
             if e == 0 and j in st.active:
                 hrate[r] = -du.cables[j]
+    if refs is not None:  # the held lengths move: l_e(alpha) - l_e^ref stays 0
+        hrate[:len(hj)] -= refs
     try:
         sol = np.linalg.solve(st.kkt, -np.concatenate([rate, hrate]))
     except np.linalg.LinAlgError:
@@ -81,15 +84,18 @@ def tangent_rates(st: FrictionState, du: Command) -> FloatArray:
     return np.asarray(sol[:n + len(hj)])
 
 
-def friction_tangent(st: FrictionState, du: Command) -> FloatArray:
+def friction_tangent(st: FrictionState, du: Command, refs: FloatArray | None = None
+                     ) -> FloatArray:
     """d alpha / ds along a command moving at ``du`` with the eyelet states held.
 
     The Newton matrix at ``st`` times the tangent balances the rate of the
     residual: the actuators' tensions act on the pieces they govern (tension
     control), the winches change the held length at the base (length control),
-    the load changes its terms.
+    the load changes its terms; ``refs`` (one per holding eyelet, in the order
+    of ``np.nonzero(st.held)``): the rates of the lengths beyond them that the
+    holding eyelets keep (None: they keep theirs).
     """
-    return np.asarray(tangent_rates(st, du)[:st.a.shape[0]])
+    return np.asarray(tangent_rates(st, du, refs)[:st.a.shape[0]])
 
 
 def tension_rates(st: FrictionState, du: Command, length: bool,
