@@ -42,14 +42,15 @@ not a snap-through).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
 
 from tenstack.io.jsonio import json_ready
-from tenstack.statics.capstan import Chain, Eyelets, beyond, chain, material, stretch_rates
-from tenstack.statics.command import Command, load_rate
+from tenstack.model.stack import segment_names
+from tenstack.statics.capstan import Chain, Eyelets, beyond, chain, material
+from tenstack.statics.command import Command
 from tenstack.statics.compliance import stretch_rows, stretched
 from tenstack.statics.contacts import (
     Constraint,
@@ -117,9 +118,13 @@ class EyeletReport:
     #: the stability verdict's label (:attr:`tenstack.statics.stability.Stability.label`):
     #: whether Hill's criterion holds or only the model's damping makes the pose stable
     stability: str = "stable"
+    #: the smallest real part of the reduced Jacobian's eigenvalues
+    #: (:func:`tenstack.statics.stability.smallest_real_part`; NaN: no free motion)
+    min_real: float = float("nan")
 
     def to_dict(self) -> dict[str, object]:
-        """The JSON keys: ``piece_tensions``, ``wrap_angles``, ``eyelets`` per cable."""
+        """The JSON keys: ``piece_tensions``, ``wrap_angles``, ``eyelets`` per cable, the
+        ``stability`` label and ``min_real`` (null where no free motion is left)."""
         def rows(v: FloatArray) -> dict[str, list[float | None]]:
             return {side: [None if not np.isfinite(x) else float(x) for x in v[j]]
                     for j, side in enumerate(("left", "right"))}
@@ -130,7 +135,7 @@ class EyeletReport:
             "tension_ratios": rows(self.ratio),
             "eyelets": {"left": list(self.states[0]), "right": list(self.states[1])},
             "eyelet_events": [e.to_dict() for e in self.events],
-            "stability": self.stability}
+            "stability": self.stability, "min_real": json_ready(self.min_real)}
         if self.unstretched is not None:
             out["unstretched_lengths"] = [float(v) for v in self.unstretched]
         return out
@@ -222,6 +227,24 @@ def eyelet_states(st: FrictionState) -> tuple[tuple[str, ...], tuple[str, ...]]:
                 row.append("slip-in" if s == SLIP_IN else "slip-out")
         out.append(tuple(row))
     return out[0], out[1]
+
+
+def eyelet_events(m: StackModel, prev: FrictionState, new: FrictionState, winch: np.ndarray,
+            u: Command) -> tuple[EyeletEvent, ...]:
+    """The eyelets whose state differs between ``prev`` and ``new``."""
+    before = eyelet_states(prev)
+    after = eyelet_states(replace(new, winch=np.asarray(winch, np.int64)))
+    names = segment_names(m.n)
+    out = []
+    for j, side in enumerate(("left", "right")):
+        for e in range(m.n):
+            if before[j][e] != after[j][e]:
+                t_low = new.lam[j] if e == 0 else new.pieces[j, e - 1]
+                ratio = float(new.pieces[j, e] / t_low) if t_low != 0 else float("nan")
+                out.append(EyeletEvent(side, e, "base" if e == 0 else f"{names[e - 1]} plate",
+                                       before[j][e], after[j][e], u.values(),
+                                       tuple(float(v) for v in new.a), ratio))
+    return tuple(out)
 
 
 @dataclass(frozen=True)
@@ -331,69 +354,6 @@ def newton_friction(m: StackModel, s: Setting, a: FloatArray, lam: FloatArray,
         if not in_range(a):
             return Failure(Reason.LEFT_RANGE, "left the joint range |alpha| < pi")
     return Failure(Reason.NOT_CONVERGED, "Newton did not converge (eyelet friction)")
-
-
-def _tangent(st: FrictionState, du: Command, refs: FloatArray | None = None) -> FloatArray:
-    """(d alpha / ds, d B / ds of the holding eyelets' multipliers): :func:`friction_tangent`."""
-    assert st.chain is not None
-    n = st.a.shape[0]
-    ch, ev = st.chain, st.ev
-    rate = load_rate(ev, du)
-    # the actuators' tensions act on the pieces before the first holding eyelet
-    rate = rate + np.einsum("j,ji->i", du.cables, ev.drho * ch.factor * (ch.governor < 0))
-    hj, he = np.nonzero(st.held)
-    hrate = np.zeros(len(hj) + len(st.contacts))
-    if st.active:
-        for r, (j, e) in enumerate(zip(hj, he, strict=True)):
-            if e == 0 and j in st.active:
-                hrate[r] = -du.cables[j]
-    if refs is not None:  # the held lengths move: l_e(alpha) - l_e^ref stays 0
-        hrate[:len(hj)] -= refs
-    try:
-        sol = np.linalg.solve(st.kkt, -np.concatenate([rate, hrate]))
-    except np.linalg.LinAlgError:
-        return np.zeros(n + len(hj))
-    return np.asarray(sol[:n + len(hj)])
-
-
-def friction_tangent(st: FrictionState, du: Command, refs: FloatArray | None = None
-                     ) -> FloatArray:
-    """d alpha / ds along a command moving at ``du`` with the eyelet states held.
-
-    The Newton matrix at ``st`` times the tangent balances the rate of the
-    residual: the actuators' tensions act on the pieces they govern (tension
-    control), the winches change the held length at the base (length control),
-    the load changes its terms; ``refs`` (one per holding eyelet, in the order
-    of ``np.nonzero(st.held)``): the rates of the lengths beyond them that the
-    holding eyelets keep (None: they keep theirs).
-    """
-    return np.asarray(_tangent(st, du, refs)[:st.a.shape[0]])
-
-
-def piece_rates(st: FrictionState, ey: Eyelets, du: Command, length: bool) -> FloatArray:
-    """(2, n): the rates of the pieces' unstretched lengths along ``du``, the eyelet
-    states held (their lengths' rates for an inextensible cable); ``length``: length
-    control (the commands are lengths, no actuator tension governs a piece)."""
-    n = st.a.shape[0]
-    sol = _tangent(st, du)
-    da = sol[:n]
-    if not ey.compliance:
-        return np.asarray(st.ev.drho * da)
-    assert st.chain is not None
-    ch = st.chain
-    w, dm = stretch_rates(ey, st.ev.rho, ch.tensions)
-    hj, he = np.nonzero(st.held)
-    # the rate of every piece's governor: an actuator's command, or a multiplier
-    gov = np.zeros((2, n))
-    for j in (0, 1):
-        for k in range(n):
-            g = int(ch.governor[j, k])
-            if g < 0:
-                gov[j, k] = 0.0 if length else du.cables[j]
-            else:
-                gov[j, k] = sol[n + int(np.flatnonzero((hj == j) & (he == g))[0])]
-    dT = np.einsum("jkm,m->jk", ch.dtension, da) + ch.factor * gov
-    return np.asarray(w * st.ev.drho * da + dm * dT)
 
 
 def residual_of(st: FrictionState, s: Setting) -> float:

@@ -3,7 +3,7 @@
 :func:`~tenstack.statics.inverse.tip_jacobian` gives d(x, y, theta)/du at an
 equilibrium; with eyelet friction it is :func:`friction_jacobian`: the tangent
 of the friction equilibrium with its eyelet states held
-(:func:`~tenstack.statics.eyelets.friction_tangent`), the lengths the
+(:func:`~tenstack.statics.friction_rates.friction_tangent`), the lengths the
 sticking eyelets hold moving with the command as the stick events of the
 drive make them move (:func:`held_rates`; tension control).
 
@@ -25,7 +25,7 @@ references of the eyelets stuck before it moving at their own rates (the
 events are walked in order; an eyelet that slips again drops its reference;
 one stuck where the drive starts, s* = 0, or before it, holds a length u does
 not move). The final tangent then moves every held reference at its rate (the
-``refs`` of :func:`~tenstack.statics.eyelets.friction_tangent`). The tests
+``refs`` of :func:`~tenstack.statics.friction_rates.friction_tangent`). The tests
 check it by central differences of both maps where one and two eyelets stick
 at the end.
 
@@ -63,14 +63,9 @@ from tenstack.statics.command import Command
 from tenstack.statics.continuation import rest_pose
 from tenstack.statics.control import ControlMode
 from tenstack.statics.equilibria import state_of
-from tenstack.statics.eyelets import (
-    SLIP_IN,
-    SLIP_OUT,
-    EyeletEvent,
-    FrictionState,
-    friction_tangent,
-)
+from tenstack.statics.eyelets import SLIP_IN, SLIP_OUT, EyeletEvent, FrictionState
 from tenstack.statics.friction import FrictionControl, at_pose
+from tenstack.statics.friction_rates import friction_tangent
 from tenstack.statics.model import FloatArray, evaluate, joint_angles, load_vector
 from tenstack.statics.results import Equilibrium
 from tenstack.statics.solvers import State
@@ -94,7 +89,7 @@ def friction_jacobian(problem: Problem, eq: Equilibrium, u: FloatArray,
                       from_rest: bool = False, start: Start | None = None) -> FloatArray:
     """d(x, y, theta)/du (3, 2) with eyelet friction: the tangent of the friction
     equilibrium ``eq`` (its eyelet states, read back from its report, held) for a unit
-    change of each cable (:func:`~tenstack.statics.eyelets.friction_tangent`).
+    change of each cable (:func:`~tenstack.statics.friction_rates.friction_tangent`).
 
     ``from_rest``: the derivative of the from-rest loading map (:class:`FromRest`);
     ``start`` (u0 and the eyelet report there): of the drive from that

@@ -31,22 +31,24 @@ from dataclasses import replace
 
 import numpy as np
 
-from tenstack.kinematics.clearance import feature_valid, smallest_gap, touching
-from tenstack.model.stack import segment_names
 from tenstack.statics.capstan import Eyelets, beyond, material
 from tenstack.statics.command import Command
-from tenstack.statics.contacts import ACTIVATE_RTOL, Constraint, Touch
+from tenstack.statics.contacts import Constraint, touches_to_add
 from tenstack.statics.eyelets import (
     SLIP_IN,
     SLIP_OUT,
     EyeletEvent,
     FrictionState,
     Setting,
-    eyelet_states,
+    eyelet_events,
     newton_friction,
-    piece_rates,
 )
 from tenstack.statics.failures import Failure, Reason
+from tenstack.statics.friction_rates import (
+    IMPENDING_CONE_RTOL,
+    IMPENDING_RTOL,
+    sliding_rates,
+)
 from tenstack.statics.model import FloatArray, StackModel, evaluate
 from tenstack.statics.solvers import ACTIVE_SET_ROUNDS, Solved, State
 
@@ -54,8 +56,6 @@ from tenstack.statics.solvers import ACTIVE_SET_ROUNDS, Solved, State
 SLIDE_RTOL = 1e-12
 #: A sticking eyelet slips once its tension ratio leaves the cone by this (relative).
 CONE_RTOL = 1e-11
-#: A rate of sliding below this fraction of the rates of the pieces' lengths is none.
-RATE_RTOL = 1e-9
 #: A step of the commanded lengths below this x size may settle a cable going taut
 #: untracked (:func:`settle`).
 UNTRACKED_RTOL = 1e-9
@@ -65,6 +65,10 @@ UNTRACKED_RTOL = 1e-9
 GOING_TAUT = ("a cable going taut under friction has no consistent eyelet state: slipping "
               "in contradicts its sliding, slipping out needs a negative tension (then it "
               "is slack and too long), sticking over-constrains the stack")
+
+
+#: The loop's changes went round (:func:`settle` then changes one eyelet first).
+CYCLE = "eyelet states cycle (a degenerate command)"
 
 
 def finished(st: FrictionState, ey: Eyelets, length: bool, winch: np.ndarray,
@@ -83,11 +87,13 @@ def finished(st: FrictionState, ey: Eyelets, length: bool, winch: np.ndarray,
 
 def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: Command,
            length: bool, maxit: int, cons: tuple[Constraint, ...] | None = None,
-           mu: FloatArray | None = None) -> Solved:
+           mu: FloatArray | None = None, trial: FrictionState | None = None) -> Solved:
     """The equilibrium for ``u`` near a0, the eyelet states consistent (module docstring).
 
     ``prev`` is the equilibrium the step starts from: its states are the
-    trial, its lengths beyond every eyelet the references of those that stick.
+    trial (or ``trial``'s, at its pose: the states of the rate problem,
+    :func:`tenstack.statics.friction_rates.rate_states`), its lengths beyond
+    every eyelet the references of those that stick.
 
     Length control, a compliant cable going taut in the step: where the states
     cannot be made consistent, they are sought again without asking that
@@ -101,25 +107,58 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
     only at a step below :data:`UNTRACKED_RTOL` x size, which the
     continuation's halving reaches only where every longer step failed: a
     path that settled before is unchanged.
+
+    Where changing one eyelet at a time cycles, the loop is started again from the
+    trial with one eyelet changed, base first (:func:`_one_changed`).
     """
-    first = _settle(m, ey, prev, a0, u, length, maxit, cons, mu, False)
+    first = _settle(m, ey, prev, a0, u, length, maxit, cons, mu, False, trial)
     short = float(np.abs(u.cables - prev.command).max()) <= UNTRACKED_RTOL * ey.size
     if isinstance(first, Failure) and short and length and ey.compliance and bool(
             prev.slack.any()):
-        again = _settle(m, ey, prev, a0, u, length, maxit, cons, mu, True)
+        again = _settle(m, ey, prev, a0, u, length, maxit, cons, mu, True, trial)
         if isinstance(again, State):
             return again
+    if isinstance(first, Failure) and first.message == CYCLE:
+        for other in _one_changed(ey, prev if trial is None else trial, length):
+            again = _settle(m, ey, prev, a0, u, length, maxit, cons, mu, False, other)
+            if isinstance(again, State):
+                return again
     return first
+
+
+def _one_changed(ey: Eyelets, st: FrictionState, length: bool) -> list[FrictionState]:
+    """``st`` with one eyelet in another state (stick, slip in, slip out), base first.
+
+    The loop changes the first contradicted eyelet, base first, and that can cycle
+    where another change is consistent: reeling both compliant cables (EA = 1000) in
+    from rest by (0.1, 0.05), the right cable's A-plate eyelet left its cone first
+    and its slip drove the left cable's A-plate eyelet against its slip, round and
+    round, while its B-plate eyelet slipping out is consistent.
+    """
+    out = []
+    for e in range(st.held.shape[1]):
+        for j in (0, 1):
+            if st.slack[j] or ey.mu[j, e] == 0 or (length and e == 0):
+                continue
+            now = 0 if st.held[j, e] else int(st.sign[j, e])
+            for state in (0, SLIP_IN, SLIP_OUT):
+                if state != now:
+                    held, sign = st.held.copy(), st.sign.copy()
+                    held[j, e] = state == 0
+                    sign[j, e] = sign[j, e] if state == 0 else state
+                    out.append(replace(st, held=held, sign=sign))
+    return out
 
 
 def _settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: Command,
             length: bool, maxit: int, cons: tuple[Constraint, ...] | None,
-            mu: FloatArray | None, untracked: bool) -> Solved:
+            mu: FloatArray | None, untracked: bool, trial: FrictionState | None) -> Solved:
     """:func:`settle`; ``untracked``: a cable gone taut in the step is not asked whether
     its sliding turned within it."""
     n = m.n
     start = beyond(material(ey, prev.ev.rho, prev.pieces))
-    held, sign, winch = prev.held.copy(), prev.sign.copy(), prev.winch.copy()
+    states = prev if trial is None else trial
+    held, sign, winch = states.held.copy(), states.sign.copy(), prev.winch.copy()
     lam = prev.pieces.copy()
     cons = prev.contacts if cons is None else tuple(cons)
     mus = prev.mu if mu is None else np.asarray(mu, float)
@@ -158,7 +197,7 @@ def _settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: 
             if not by_rate:
                 if toggled:
                     return Failure(Reason.DEGENERATE, GOING_TAUT)
-                return Failure(Reason.DEGENERATE, "eyelet states cycle (a degenerate command)")
+                return Failure(Reason.DEGENERATE, CYCLE)
             if turned:
                 # an eyelet turned within the step (it slid its way, then against it):
                 # neither state holds at the step's end; the continuation halves the
@@ -171,6 +210,9 @@ def _settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: 
             seen.clear()
         seen.add(key)
         s = Setting(ey, h, sign, slack, refs, np.zeros(2) if length else u.cables, u.load)
+        # a held eyelet starts from the tension it held with: in a nearly locked stack the
+        # multipliers are nearly free, and Newton would keep a tried slip state's tension
+        lam = np.where(h & prev.held, prev.pieces, lam)
         res = newton_friction(m, s, a, lam, cons, mus, act, maxit)
         if isinstance(res, Failure):
             if length and len(active) < 2 and res.reason is not Reason.ZERO_LENGTH:
@@ -224,13 +266,13 @@ def _settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: 
                 sign[j, e] = state
             continue
         if bodies:
-            grown = _touches(m, prev.a, res)
+            grown = touches_to_add(m, prev.a, res.a, res.contacts)
             if grown is not None:
                 cons, mus = grown, np.concatenate([mus, np.zeros(len(grown) - len(cons))])
                 continue
         done = replace(res, held=h, sign=sign.copy())
         return finished(done, ey, length, winch, u,
-                         prev.history + _events(m, prev, done, winch, u))
+                         prev.history + eyelet_events(m, prev, done, winch, u))
     return Failure(Reason.DEGENERATE, "no consistent eyelet states")
 
 
@@ -302,6 +344,14 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool
     T, phi, mu = st.pieces, st.chain.phi, s.ey.mu
     ell = beyond(material(s.ey, st.ev.rho, T))
     tol_l = SLIDE_RTOL * s.ey.size
+    cone_rtol = CONE_RTOL
+    if du is None:
+        # stick and slip both contradicted: a sliding against the slip this small next
+        # to the step's motion is none, and so is a ratio this close outside the cone:
+        # the eyelet is on its cone's bound, impending slip (friction_rates)
+        taut = ~s.slack
+        tol_l = max(tol_l, IMPENDING_RTOL * float(np.abs(ell - start)[taut].sum()))
+        cone_rtol = IMPENDING_CONE_RTOL
     rate: FloatArray | None = None
     floor = 0.0
     locked: bool | None = None  # found when first needed (an SVD)
@@ -312,7 +362,7 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool
             t_low = s.actuator[j] if e == 0 else T[j, e - 1]
             if s.held[j, e]:
                 lo, hi = t_low * np.exp(-mu[j, e] * phi[j, e]), t_low * np.exp(mu[j, e] * phi[j, e])
-                tol = CONE_RTOL * (abs(t_low) + abs(T[j, e]))
+                tol = cone_rtol * (abs(t_low) + abs(T[j, e]))
                 if T[j, e] < lo - tol:
                     return j, e, SLIP_IN, False
                 if T[j, e] > hi + tol:
@@ -321,7 +371,7 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool
             moved = ell[j, e] - start[j, e]
             if abs(moved) <= tol_l and du is not None:
                 if rate is None:
-                    rate, floor = _sliding_rates(st, s.ey, du, length)
+                    rate, floor = sliding_rates(st, s.ey, du, length)
                 moved = float(rate[j, e])
                 moved = 0.0 if abs(moved) <= floor else 2.0 * tol_l * float(np.sign(moved))
             if (s.sign[j, e] == SLIP_IN and moved > tol_l) or \
@@ -333,7 +383,7 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool
             if du is None or fresh is None or fresh[j]:
                 continue
             if rate is None:
-                rate, floor = _sliding_rates(st, s.ey, du, length)
+                rate, floor = sliding_rates(st, s.ey, du, length)
             # (a rate below SLIDE_RTOL x size per unit step is none: bodies that lock
             # the stack leave only round-off)
             if float(rate[j, e]) * s.sign[j, e] > max(floor, tol_l):
@@ -342,55 +392,3 @@ def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool
                     continue
                 return j, e, 0, True
     return None
-
-
-def _sliding_rates(st: FrictionState, ey: Eyelets, du: Command,
-                   length: bool) -> tuple[FloatArray, float]:
-    """The rates of the (unstretched) lengths beyond the eyelets along ``du`` (states
-    held), and the rate below which there is none (RATE_RTOL x the pieces' rates; at a
-    fold the tangent is unbounded and so is this floor: no rate counts there)."""
-    with np.errstate(over="ignore", invalid="ignore"):
-        rates = piece_rates(st, ey, du, length)
-        return beyond(rates), float(np.abs(rates).sum()) * RATE_RTOL
-
-
-def _touches(m: StackModel, a_ref: FloatArray, st: FrictionState
-             ) -> tuple[Constraint, ...] | None:
-    """Contacts to add where bodies of different segments come closer than c (the
-    touching feature found from the step's start), or None."""
-    tol = ACTIVATE_RTOL * m.size
-    cons = st.contacts
-    P = None
-    if any(isinstance(c, Touch) for c in cons):
-        P = m.bodies.positions(st.a)
-        cons = tuple(Touch(feature_valid(c.feature, P)) if isinstance(c, Touch) else c
-                     for c in st.contacts)
-        if any(x.key != y.key for x, y in zip(cons, st.contacts, strict=True)):
-            return cons
-    if smallest_gap(m.checks, st.a) >= m.clearance - tol:
-        return None
-    if P is None:
-        P = m.bodies.positions(st.a)
-    on = {c.key for c in cons}
-    P_ref = m.bodies.positions(a_ref)
-    new = [t for t in (Touch(f) for f in touching(m.checks, P_ref, P, m.clearance, tol))
-           if t.key not in on]
-    return (*cons, *new) if new else None
-
-
-def _events(m: StackModel, prev: FrictionState, new: FrictionState, winch: np.ndarray,
-            u: Command) -> tuple[EyeletEvent, ...]:
-    """The eyelets whose state differs between ``prev`` and ``new``."""
-    before = eyelet_states(prev)
-    after = eyelet_states(replace(new, winch=np.asarray(winch, np.int64)))
-    names = segment_names(m.n)
-    out = []
-    for j, side in enumerate(("left", "right")):
-        for e in range(m.n):
-            if before[j][e] != after[j][e]:
-                t_low = new.lam[j] if e == 0 else new.pieces[j, e - 1]
-                ratio = float(new.pieces[j, e] / t_low) if t_low != 0 else float("nan")
-                out.append(EyeletEvent(side, e, "base" if e == 0 else f"{names[e - 1]} plate",
-                                       before[j][e], after[j][e], u.values(),
-                                       tuple(float(v) for v in new.a), ratio))
-    return tuple(out)
