@@ -529,3 +529,36 @@ def test_critical_load_failures_keep_their_shape():
         assert crit.success is False
         assert len(crit.wrench) == 3 and all(math.isnan(v) for v in crit.wrench)
         assert crit.direction == (0.0, -1.0, 0.0)
+
+
+#: a bistable latching segment (free-length ratio 0.8): shortening one cable by 0.3
+#: (the other paid out) has many constrained local minima, three of them far apart
+LATCH = Stack.regular(Segment(0.6, 0.25, 0.7, 1.0, 0.5), 3, springs=Springs(free_length_ratio=0.8))
+
+
+def test_minimise_length_descends_from_far_starts_to_stable_constrained_minima():
+    """SLSQP's descent (the fallback of length control) keeps the cable constraints
+    and their derivatives: from starts far from any solution it reaches a stable
+    constrained minimum (the shortened cable taut at its command with a positive
+    tension, the other slack, Pi's gradient balanced, the reduced Hessian positive
+    definite), and starts in different regions reach different minima (the active-set
+    Newton alone, from a start it was not brought near, finds saddles or nothing)."""
+    from tenstack.statics.solvers import State, minimise_length
+    from tenstack.statics.stability import is_stable
+
+    m = model(LATCH)
+    zero3 = np.zeros(3)
+    home = evaluate(m, zero3, np.zeros(2), zero3).lengths
+    cmd = home + np.array([-0.3, 1.0])  # the second cable paid out: slack
+    found = []
+    for a0 in ((0.0, 0.0, 0.0), (-0.5, 0.5, 1.0), (1.0, 1.0, 1.0)):
+        r = minimise_length(m, np.array(a0), cmd, zero3)
+        assert isinstance(r, State), (a0, r)
+        ev = evaluate(m, r.a, r.lam, zero3)
+        assert r.active == (0,) and r.lam[0] > 0 and r.lam[1] == 0, (a0, r.active, r.lam)
+        assert ev.lengths[0] == pytest.approx(cmd[0], abs=1e-10)
+        assert ev.lengths[1] < cmd[1] - 1e-3
+        assert np.abs(ev.grad).max() < 1e-9
+        assert is_stable(m, r), a0
+        found.append(r.a)
+    assert min(np.abs(a - b).max() for a, b in itertools.combinations(found, 2)) > 0.5
