@@ -562,3 +562,16 @@ def test_minimise_length_descends_from_far_starts_to_stable_constrained_minima()
         assert is_stable(m, r), a0
         found.append(r.a)
     assert min(np.abs(a - b).max() for a, b in itertools.combinations(found, 2)) > 0.5
+
+
+def test_minimise_length_says_when_no_pose_has_both_cables_that_short():
+    from tenstack.statics.failures import Failure, Reason
+    from tenstack.statics.solvers import minimise_length
+
+    m = model(LATCH)
+    zero3 = np.zeros(3)
+    home = evaluate(m, zero3, np.zeros(2), zero3).lengths
+    r = minimise_length(m, zero3, home - 3.0, zero3)
+    assert isinstance(r, Failure) and r.reason is Reason.UNREACHABLE
+    assert r.message == ("the commanded lengths cannot be reached: no pose has both cables "
+                         "at most that long (they would have to stretch)")
