@@ -575,3 +575,22 @@ def test_minimise_length_says_when_no_pose_has_both_cables_that_short():
     assert isinstance(r, Failure) and r.reason is Reason.UNREACHABLE
     assert r.message == ("the commanded lengths cannot be reached: no pose has both cables "
                          "at most that long (they would have to stretch)")
+
+
+def test_minimise_length_descends_inside_its_bound():
+    """A bound on the joints steers SLSQP's descent: from (1, 1, 1) with |alpha_3| <= 0.5
+    it reaches the minimum with the last joint nearly straight, not the one the unbounded
+    descent reaches (alpha_3 = 1.66)."""
+    from tenstack.statics.solvers import State, minimise_length
+
+    m = model(LATCH)
+    zero3 = np.zeros(3)
+    home = evaluate(m, zero3, np.zeros(2), zero3).lengths
+    cmd = home + np.array([-0.3, 1.0])
+    free = minimise_length(m, np.ones(3), cmd, zero3)
+    bound = np.array([2.0, 2.0, 0.5])
+    held = minimise_length(m, np.ones(3), cmd, zero3, bound=bound)
+    assert isinstance(free, State) and isinstance(held, State)
+    assert free.a[2] > 1.5
+    assert np.all(np.abs(held.a) <= bound) and abs(held.a[2]) < 0.3
+    assert np.abs(evaluate(m, held.a, held.lam, zero3).grad).max() < 1e-9
