@@ -89,7 +89,7 @@ _FOLDS_FLAT = Failure(Reason.LEFT_RANGE, "no local minimum with every |alpha| < 
 
 
 def gradient_tolerance(m: StackModel, tau: FloatArray, load: FloatArray) -> float:
-    """Convergence tolerance on |grad Pi|: 1e-12 of its natural scale."""
+    """Convergence tolerance on |grad Pi|: 1e-13 of its natural scale."""
     scale = m.stiffness * m.size**2 + float(np.abs(tau).sum() + np.abs(load[:2]).sum()) * m.size
     return 1e-13 * (scale + abs(float(load[2])))
 
@@ -242,8 +242,11 @@ def length_starts(m: StackModel, a0: FloatArray, load: FloatArray,
 
 def minimise_length(m: StackModel, a0: FloatArray, cmd: FloatArray, load: FloatArray,
                     bound: FloatArray | None = None) -> Solved:
-    """The local minimum of E - F.p - M theta with L_j <= c_j from a0 (SLSQP, then KKT);
-    |alpha_i| <= ``bound`` (default: the joint range)."""
+    """The local minimum of E - F.p - M theta with L_j <= c_j from a0 (SLSQP, then KKT).
+    ``bound`` (default: the joint range) bounds the start and SLSQP's descent,
+    |alpha_i| <= bound; the active-set Newton that finishes the point is not
+    bounded, so the answer can lie beyond it (the caller, length control's
+    fallback, judges it by whether bodies pass through each other)."""
     zero = np.zeros(2)
 
     def fun_l(x: FloatArray) -> tuple[float, FloatArray]:
