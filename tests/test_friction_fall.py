@@ -39,7 +39,7 @@ def test_the_fall_lands_where_the_uniformly_damped_motion_does():
     ey = Eyelets.build(LATCH, cab)
     past = np.array([0.18, 0.0])  # the branch has folded: no equilibrium near the pose
     a0 = fs.a + 1e-3 * softest_mode(fs)
-    landed, sign, stops, free = fall_path(m, ey, fs, a0, past, np.zeros(3))
+    landed, sign, stops, free, _ = fall_path(m, ey, fs, a0, past, np.zeros(3))
     assert free and [s.segment for s in stops] == [2]
     assert np.all(sign[0] == fs.sign[0])  # the loaded cable slid in all the way
 

@@ -11,7 +11,7 @@ used to end its hysteresis loop with a typed failure:
 * T = 0.668: A's plate lies on C's with two vertices and one sticking eyelet,
   no free motion left; a round-off move (3e-11) of the base eyelet's length
   made it stick too, over-constraining the stack
-  (statics.return_mapping._inconsistent, ``locked``).
+  (statics.return_mapping.inconsistent, ``locked``).
 """
 
 import numpy as np

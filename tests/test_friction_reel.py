@@ -8,8 +8,10 @@ the plate eyelets stick, the stuck cable pieces hold it straight, and when one l
 its narrow cone (wrap angles ~ 5e-3) the stack snaps into an S-bend. Reeling in by
 (0.075, 0.025) now lands there (the return mapping's cycle at the right cable's A- and
 B-plate eyelets is resolved by changing one eyelet first: return_mapping.settle); it
-ended with a typed failure at s = 0.68. The larger reel-ins of the issue still end
-part-way (docs/assumptions.md).
+ended with a typed failure at s = 0.68. The larger reel-ins of the issue, (0.1, 0.05)
+and (0.3, 0.1), land too since the fall has a stick state (statics.friction_fall): an
+eyelet whose cable would stop sliding during the fall sticks instead of flipping its
+slip direction every step; they ended with typed failures at s = 0.36 and s = 0.77.
 """
 
 import numpy as np
@@ -23,19 +25,36 @@ from tenstack.statics.capstan import Eyelets, material
 from tenstack.statics.model import evaluate, model
 
 STACK = Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3)
+CABLES = Cables(0.1, stiffness=1000.0)
 
 
 @pytest.mark.slow
 def test_reeling_stiff_cables_in_snaps_past_the_buckling_into_a_stable_s_bend():
+    eq, lengths = _reel_in((0.075, 0.025))
+    assert eq.alphas[0] < -0.1 < 0.1 < eq.alphas[1]  # an S-bend
+    _check_landing(eq, lengths)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("pull", "bend"), [((0.1, 0.05), 0.3), ((0.3, 0.1), 0.45)])
+def test_reeling_further_in_lands_after_a_fall_with_sticking_eyelets(pull, bend):
+    eq, lengths = _reel_in(pull)
+    assert eq.alphas[0] < -bend < bend < eq.alphas[1]  # a deeper S-bend
+    _check_landing(eq, lengths)
+
+
+def _reel_in(pull):
     rest = statics.equilibrium(STACK, tensions=(0.0, 0.0)).lengths
-    lengths = rest - np.array((0.075, 0.025))
-    cab = Cables(0.1, stiffness=1000.0)
-    eq = statics.equilibrium(STACK, lengths=lengths, cables=cab)
+    lengths = rest - np.array(pull)
+    eq = statics.equilibrium(STACK, lengths=lengths, cables=CABLES)
     assert eq.success and eq.stable and eq.feasible, eq.reason
     assert eq.snaps  # the buckling is a snap-through
-    assert eq.alphas[0] < -0.1 < 0.1 < eq.alphas[1]  # an S-bend
+    return eq, lengths
+
+
+def _check_landing(eq, lengths):
     assert statics.kkt_residual(STACK, eq) <= 1e-9
-    ey = Eyelets.build(STACK, cab)
+    ey = Eyelets.build(STACK, CABLES)
     ev = evaluate(model(STACK), eq.alphas, eq.friction.pieces, np.zeros(3))
     assert material(ey, ev.rho, eq.friction.pieces).sum(axis=1) == pytest.approx(lengths,
                                                                                  abs=1e-12)

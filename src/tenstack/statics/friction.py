@@ -22,8 +22,9 @@ the state's ``touching`` set, so the continuation halves its step to locate it
 (an *eyelet event*, in the state's ``history``). A snap-through is a fast
 motion: the mechanism falls with the piece tensions it had (a descent that
 stops at bodies, :mod:`tenstack.statics.descent`), every eyelet slipping the
-way its cable moves over the jump, and the landing equilibrium is solved with
-those states. With every mu = 0 none of this runs: :func:`friction_mode`
+way its cable moves over the jump (with compliant cables the fall has a stick
+state of its own: :mod:`tenstack.statics.friction_fall`), and the landing
+equilibrium is solved with those states. With every mu = 0 none of this runs: :func:`friction_mode`
 returns the frictionless mode itself, whose results are the paper's model
 bit for bit.
 """
@@ -159,11 +160,20 @@ class FrictionControl(ControlMode):
             # not a descent of Pi: the forces are no gradient (tenstack.statics.friction_fall);
             # a compliant cable in length control falls with the tensions its stretch gives
             act = fs.lam.copy() if self.length else u.cables
-            a1, sign, stops, landed_ = fall_path(m, self.ey, fs, a0, act, u.load,
-                                                 u.cables if self.length else None)
+            fell = fall_path(m, self.ey, fs, a0, act, u.load,
+                             u.cables if self.length else None)
+            a1, sign, stops = fell.a, fell.sign, fell.stops
             cons: tuple[Constraint, ...] = stops
             mus = np.zeros(len(stops))
-            if not landed_:
+            if fell.landed and fell.state is not None:
+                # a compliant cable's fall ends with its eyelets' stick states: the
+                # landing is settled from them (tenstack.statics.friction_fall._Sticking);
+                # where they settle to no consistent state, from the slip directions
+                first = settle(m, self.ey, fell.state, a1, u, self.length, NEWTON_MAXIT,
+                               cons=cons, mu=mus)
+                if isinstance(first, State):
+                    return first
+            if not fell.landed:
                 # the piece tensions where the motion stopped, frozen for the descent
                 pieces = chain(self.ey, a1, np.zeros_like(fs.held), sign, act,
                                np.zeros_like(fs.pieces), act <= 0).tensions

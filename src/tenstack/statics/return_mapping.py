@@ -98,7 +98,7 @@ def settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: C
     Length control, a compliant cable going taut in the step: where the states
     cannot be made consistent, they are sought again without asking that
     cable's slipping eyelets whether their sliding turned within the step
-    (:func:`_inconsistent`): it was slack at the step's start, its slack spread
+    (:func:`inconsistent`): it was slack at the step's start, its slack spread
     over the pieces only by assumption (:func:`_taut_from_slack`), so its
     "sliding over the step" has no history to have turned against. (Reeling
     both cables in from the straight rest pose: every wrap angle, so every
@@ -201,7 +201,7 @@ def _settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: 
             if turned:
                 # an eyelet turned within the step (it slid its way, then against it):
                 # neither state holds at the step's end; the continuation halves the
-                # step to where it turned (_inconsistent)
+                # step to where it turned (inconsistent)
                 return Failure(Reason.NOT_CONVERGED, "an eyelet's sliding turned within "
                                "the step (stick and slip both inconsistent at its end)")
             # stick and slip both contradicted only by the sliding rate: the eyelet is
@@ -252,7 +252,7 @@ def _settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: 
         # an eyelet turns within a step only on a smooth stretch of the path: where the
         # contacts change the rate jumps (a kink the contact halving locates)
         smooth = {c.key for c in res.contacts} == {c.key for c in prev.contacts}
-        change = _inconsistent(res, s, start, length, du if by_rate else None,
+        change = inconsistent(res, s, start, length, du if by_rate else None,
                                (fresh | taut_now) if smooth else None)
         if change is not None:
             j, e, state, late = change
@@ -308,7 +308,7 @@ def _locked(st: FrictionState) -> bool:
     return bool(len(rows) >= n and int(np.linalg.matrix_rank(rows)) == n)
 
 
-def _inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool,
+def inconsistent(st: FrictionState, s: Setting, start: FloatArray, length: bool,
                   du: Command | None, fresh: np.ndarray | None = None
                   ) -> tuple[int, int, int, bool] | None:
     """The first eyelet (base first) whose state the solution contradicts, its new
