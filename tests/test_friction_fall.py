@@ -17,7 +17,7 @@ from tenstack.model.segment import Segment
 from tenstack.model.stack import Stack
 from tenstack.statics.capstan import Eyelets, chain
 from tenstack.statics.command import Command
-from tenstack.statics.control import TensionControl
+from tenstack.statics.control import LengthControl, TensionControl
 from tenstack.statics.equilibria import state_of
 from tenstack.statics.friction import friction_mode
 from tenstack.statics.friction_fall import fall_path
@@ -65,3 +65,27 @@ def test_the_fall_lands_where_the_uniformly_damped_motion_does():
     assert np.abs(force(want)[:2]).max() < 1e-8
     assert np.abs(landed - want).max() < 1e-7
     assert np.abs(landed - fs.a).max() > 0.25  # a snap, not a creep
+
+
+def test_released_near_a_jammed_equilibrium_the_fall_sticks_and_returns_to_it():
+    # the S-bend of compliant cables (EA = 1000) jams with the right cable's plate
+    # eyelets sticking (test_friction_stability); released 1e-4 off it, the fall holds
+    # them (its stick state) and returns to the pose with the same states. Without a
+    # stick state every eyelet slipped, its direction flipping every step: the fall
+    # did not settle in its 400 steps and stopped 8e-3 rad away
+    stack = Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3)
+    lengths = np.array([3.1506810921903528, 3.5506810921903527])
+    cab = Cables(0.1, stiffness=1000.0)
+    eq = statics.equilibrium(stack, lengths=lengths, cables=cab)
+    assert eq.success and eq.stable and eq.friction.states[1][1:] == ("stick", "stick")
+    m = model(stack)
+    u = Command.of(lengths, np.zeros(3))
+    mode = friction_mode(LengthControl(), stack, cab)
+    fs = mode.resume(m, state_of(m, eq), eq.friction, u)  # type: ignore[attr-defined]
+    ey = Eyelets.build(stack, cab)
+    fell = fall_path(m, ey, fs, fs.a + 1e-4 * np.array([1.0, -1.0, 1.0]), np.zeros(2),
+                     np.zeros(3), lengths)
+    assert fell.landed and fell.state is not None
+    assert np.abs(fell.a - fs.a).max() <= 1e-10
+    assert np.array_equal(fell.state.held, fs.held)
+    assert np.array_equal(fell.sign[~fs.held], fs.sign[~fs.held])
