@@ -183,3 +183,31 @@ def test_bad_polish_budget_is_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "optimizer.polish must be a whole number in [0, 100000]" in err
     assert err.count("\n") == 1 and not list(tmp_path.glob("x*"))
+
+
+def test_polish_gives_the_same_answer_on_local_processes():
+    """The runs are independent tasks: two spawned processes give the answer the
+    sequential polish gives, evaluation counts included."""
+    from tenstack.design.backends import ProcessBackend
+
+    bounds = [(0.0, 1.0), (0.0, 1.0), (3.0, 3.0)]
+    starts = [_TwoBasins((0.25, 0.2, 3.0)), _TwoBasins((0.6, 0.6, 3.0)),
+              _TwoBasins((0.4, 0.1, 3.0))]
+    here = polish(starts, _TwoBasins, None, bounds, 200)
+    with ProcessBackend(2) as backend:
+        there = polish(starts, _TwoBasins, None, bounds, 200, backend)
+    assert there == here and here.best.tension == pytest.approx(1.0, abs=1e-6)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--jobs", "0"], "--jobs must be an integer in [1, 256], got 0"),
+    (["--jobs", "2", "--workers", "2"],
+     "give --jobs or a Dask option (--scheduler, --workers), not both"),
+])
+def test_bad_jobs_is_one_line(tmp_path, capsys, args, message):
+    path = tmp_path / "r.toml"
+    path.write_text(SMALL)
+    assert main(["design", str(path), "--out", str(tmp_path / "d"), *args]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0]
+    assert list(tmp_path.iterdir()) == [path]

@@ -325,6 +325,20 @@ def design_units(design: Design) -> Units:
     return parse_units(design.extra.get("units"), "design")
 
 
+def local_jobs(jobs: int | None) -> int:
+    """The processes of a command's --jobs (None: one per core of this machine), in
+    [1, the most workers of a local cluster]."""
+    import os
+
+    from tenstack.design.distributed import MAX_LOCAL_WORKERS
+
+    if jobs is None:
+        return max(1, min(os.cpu_count() or 1, MAX_LOCAL_WORKERS))
+    if jobs < 1 or jobs > MAX_LOCAL_WORKERS:
+        raise ValueError(f"--jobs must be an integer in [1, {MAX_LOCAL_WORKERS}], got {jobs!r}")
+    return jobs
+
+
 def check_runner(scheduler: str | None, workers: int | None, timeout: float) -> None:
     """The Dask options of a command (--scheduler, --workers, --timeout), checked before
     anything is written."""

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from tenstack.cli import app
-from tenstack.cli.common import check_runner, emit_json, lazy_module, table
+from tenstack.cli.common import check_runner, emit_json, lazy_module, local_jobs, table
 from tenstack.io.atomic import write_files
 from tenstack.io.requirements import VARIABLES, load_requirements
 
@@ -58,6 +58,9 @@ def design_cmd(
         help="evaluate on this Dask scheduler, tcp://HOST:PORT")] = None,
     workers: Annotated[int | None, typer.Option(
         help="evaluate on a local Dask cluster of N worker processes")] = None,
+    jobs: Annotated[int | None, typer.Option(
+        help="without Dask: evaluate in N processes of this machine (default: one per "
+             "core; 1: in this process); the result is the same for every N")] = None,
     timeout: Annotated[float, typer.Option(help="seconds to wait for the Dask scheduler or "
                                            "cluster")] = 30.0,
     json: Annotated[bool, typer.Option("--json", help="print JSON instead of tables")] = False,
@@ -73,9 +76,18 @@ def design_cmd(
     --design STEM.toml --tensions T 0 --tip-force FX FY` re-checks it.
     """
     check_runner(scheduler, workers, timeout)
+    if jobs is not None and (scheduler is not None or workers is not None):
+        raise ValueError("give --jobs or a Dask option (--scheduler, --workers), not both")
+    n_jobs = local_jobs(jobs)
     req = load_requirements(requirements)
-    if scheduler is None and workers is None:
+    if scheduler is None and workers is None and n_jobs == 1:
         syn = synthesis.synthesise(req)
+    elif scheduler is None and workers is None:
+        from tenstack.design.backends import ProcessBackend
+
+        # one design per task: a generation's 28 designs spread evenly
+        with ProcessBackend(n_jobs) as backend:
+            syn = synthesis.synthesise(req, backend, chunk=1)
     else:
         from tenstack.design.distributed import dask_backend, dask_client
 

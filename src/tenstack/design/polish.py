@@ -27,8 +27,11 @@ COBYLA is PRIMA's).
 So the polish is a successive halving over several starts: up to :data:`STARTS`
 of the given designs (smallest force first) each get a short run (half the
 budget, shared equally), and the :data:`KEEP` best of those go on with the
-rest of the budget. Deterministic: no randomness, the same points in the same
-order.
+rest of the budget. The runs are independent tasks (each its own evaluations:
+a run judges a design once, and its continuation inherits what it judged), so a
+:class:`~tenstack.design.backends.Backend` may run them side by side: the answer
+is the same on any backend. Deterministic: no randomness, the same points in the
+same order.
 
 Only points that meet every requirement (``meets``) are ever returned; the
 answer is the one of them with the smallest force, the best start when none beats it.
@@ -42,6 +45,8 @@ from dataclasses import dataclass
 from typing import Any, Generic, Protocol, TypeVar
 
 import numpy as np
+
+from tenstack.design.backends import Backend, map_ordered
 
 #: A restart that lowers the force by less than this fraction ends the polish.
 GAIN = 1e-3
@@ -83,12 +88,15 @@ class Polished(Generic[C]):
 
 
 def polish(starts: Sequence[C], judge: Callable[[tuple[float, ...]], C], req: object,
-           bounds: Sequence[tuple[float, float]], budget: int) -> Polished[C]:
+           bounds: Sequence[tuple[float, float]], budget: int,
+           backend: Backend | None = None) -> Polished[C]:
     """The smallest-force design that meets every requirement near ``starts`` (module
     doc: successive halving over the first :data:`STARTS` of them that meet every
     requirement, smallest force first), judging at most ``budget`` designs with
     ``judge``; ``req`` is what ``violations`` reads, ``bounds`` the search box (the
-    last variable, the segment count, is held)."""
+    last variable, the segment count, is held). The runs are tasks on ``backend``
+    (None: here, one after another); ``judge`` and ``req`` then travel to it (a
+    module-level function, or a ``functools.partial`` of one)."""
     b = np.asarray(bounds, dtype=float)
     free = b[:, 1] > b[:, 0]
     free[-1] = False
@@ -99,86 +107,103 @@ def polish(starts: Sequence[C], judge: Callable[[tuple[float, ...]], C], req: ob
                 key=lambda c: (c.tension, c.x))
     if not ok or budget <= 0 or not free.any():
         return Polished(ok[0] if ok else starts[0], 0, 0)
-    search = _Search(judge, req, b, free, budget)
     # the first runs: at least 3 (n + 2) designs each, COBYLA's smallest useful run
     share = max(budget // (2 * STARTS), 3 * (int(free.sum()) + 2))
     first = ok[:max(1, min(STARTS, budget // (2 * share)))]
-    runs = [search.run(c, share if len(first) > 1 else budget) for c in first]
-    kept = sorted(runs, key=lambda c: c.tension)[:KEEP] if len(first) > 1 else []
-    for k, c in enumerate(kept):
-        search.run(c, (budget - search.evaluations) // (len(kept) - k))
-    best = search.best if search.best is not None and search.best.tension < ok[0].tension \
-        else ok[0]
-    return Polished(best, search.evaluations, search.restarts, best is not ok[0])
+    if len(first) == 1:
+        runs = _runs(backend, judge, req, b, free, [(first[0], budget, {})])
+        done = runs
+    else:
+        runs = _runs(backend, judge, req, b, free, [(c, share, {}) for c in first])
+        kept = sorted(runs, key=lambda r: (r.best.tension, r.best.x))[:KEEP]
+        rest = budget - sum(r.evaluations for r in runs)
+        # the remainder of the rest goes to the best run
+        more = [rest // len(kept) + (rest % len(kept) if k == 0 else 0)
+                for k in range(len(kept))]
+        done = runs + _runs(backend, judge, req, b, free,
+                            [(r.best, m, r.seen) for r, m in zip(kept, more, strict=True)])
+    best = min((r.best for r in done), key=lambda c: (c.tension, c.x))
+    if not best.tension < ok[0].tension:
+        best = ok[0]
+    return Polished(best, sum(r.evaluations for r in done),
+                    sum(r.restarts for r in done), best is not ok[0])
 
 
-class _Search(Generic[C]):
-    """The evaluations of one :func:`polish`, shared by its runs: a design judged
-    once is never judged again (and counts once against the budget)."""
+@dataclass(frozen=True)
+class _Run(Generic[C]):
+    """One COBYLA run (restarts included): its best design that meets every
+    requirement (the start when none beats it), every design it judged (``seen``,
+    its own and those it inherited), how many of them it judged itself and its
+    restarts."""
 
-    def __init__(self, judge: Callable[[tuple[float, ...]], C], req: object,
-                 b: np.ndarray, free: np.ndarray, budget: int) -> None:
-        self.judge, self.req, self.free, self.budget = judge, req, free, budget
-        self.lo, self.span = b[free, 0], b[free, 1] - b[free, 0]
-        self.seen: dict[tuple[float, ...], C] = {}
-        self.best: C | None = None
-        self.restarts = 0
+    best: C
+    seen: dict[tuple[float, ...], C]
+    evaluations: int
+    restarts: int
 
-    @property
-    def evaluations(self) -> int:
-        return len(self.seen)
 
-    def run(self, start: C, share: int) -> C:
-        """COBYLA from ``start``, restarted from its best point (module doc), judging
-        at most ``share`` more designs; its best design that meets every requirement."""
-        from scipy.optimize import minimize
+def _runs(backend: Backend | None, judge: Callable[[tuple[float, ...]], C], req: object,
+          b: np.ndarray, free: np.ndarray,
+          todo: list[tuple[C, int, dict[tuple[float, ...], C]]]) -> list[_Run[C]]:
+    """:func:`_run` of every (start, share, seen) of ``todo``, in order, on ``backend``."""
+    return list(map_ordered(backend, _run, [(judge, req, b, free, *t) for t in todo]))
 
-        x0, n = np.asarray(start.x, dtype=float), int(self.free.sum())
-        limit = min(self.budget, self.evaluations + max(share, 0))
-        ref, best = start.tension, start
 
-        def judged(u: np.ndarray) -> C:
-            nonlocal best
-            x = x0.copy()
-            x[self.free] = self.lo + np.clip(u, 0.0, 1.0) * self.span
-            key = tuple(float(v) for v in x)
-            if key not in self.seen:
-                if self.evaluations >= limit:
-                    raise _Spent
-                self.seen[key] = self.judge(key)
-            c = self.seen[key]
-            if c.meets and c.tension < best.tension:
-                best = c
-            return c
+def _run(judge: Callable[[tuple[float, ...]], C], req: object, b: np.ndarray,
+         free: np.ndarray, start: C, share: int,
+         inherited: dict[tuple[float, ...], C]) -> _Run[C]:
+    """COBYLA from ``start``, restarted from its best point (module doc), judging at
+    most ``share`` designs not in ``inherited`` (a backend task: a pure function of
+    its arguments)."""
+    from scipy.optimize import minimize
 
-        def objective(u: np.ndarray) -> float:
-            c = judged(u)
-            return c.tension / ref if math.isfinite(c.tension) else FAILED
+    lo, span = b[free, 0], b[free, 1] - b[free, 0]
+    seen = dict(inherited)
+    x0, n = np.asarray(start.x, dtype=float), int(free.sum())
+    limit = len(seen) + max(share, 0)
+    ref, best, restarts = start.tension, start, 0
 
-        def slack(u: np.ndarray) -> np.ndarray:
-            g = np.asarray(judged(u).violations(self.req), dtype=float)
-            return np.asarray(-np.clip(g, -1.0, 1.0))
+    def judged(u: np.ndarray) -> C:
+        nonlocal best
+        x = x0.copy()
+        x[free] = lo + np.clip(u, 0.0, 1.0) * span
+        key = tuple(float(v) for v in x)
+        if key not in seen:
+            if len(seen) >= limit:
+                raise _Spent
+            seen[key] = judge(key)
+        c = seen[key]
+        if c.meets and c.tension < best.tension:
+            best = c
+        return c
 
-        rho = RHO_START
-        while self.evaluations < limit:
-            before = best.tension
-            u = (np.asarray(best.x, dtype=float)[self.free] - self.lo) / self.span
-            self.restarts += 1
-            try:
-                minimize(objective, u, method="COBYLA", bounds=[(0.0, 1.0)] * n,
-                         constraints=[{"type": "ineq", "fun": slack}],
-                         # COBYLA wants at least n + 2 evaluations; the budget itself
-                         # is kept by ``judged`` (it ends the run when spent)
-                         options={"rhobeg": rho, "maxiter": max(self.budget, n + 2)})
-            except _Spent:
-                break
-            if best.tension > before * (1.0 - GAIN):
-                break
-            rho = max(0.5 * rho, RHO_MIN)
-        if self.best is None or best.tension < self.best.tension:
-            self.best = best
-        return best
+    def objective(u: np.ndarray) -> float:
+        c = judged(u)
+        return c.tension / ref if math.isfinite(c.tension) else FAILED
+
+    def slack(u: np.ndarray) -> np.ndarray:
+        g = np.asarray(judged(u).violations(req), dtype=float)
+        return np.asarray(-np.clip(g, -1.0, 1.0))
+
+    rho = RHO_START
+    while len(seen) < limit:
+        before = best.tension
+        u = (np.asarray(best.x, dtype=float)[free] - lo) / span
+        restarts += 1
+        try:
+            minimize(objective, u, method="COBYLA", bounds=[(0.0, 1.0)] * n,
+                     constraints=[{"type": "ineq", "fun": slack}],
+                     # COBYLA wants at least n + 2 evaluations; the share itself
+                     # is kept by ``judged`` (it ends the run when spent), COBYLA's
+                     # own count (repeats included) must not end it first
+                     options={"rhobeg": rho, "maxiter": max(2 * limit, n + 2)})
+        except _Spent:
+            break
+        if best.tension > before * (1.0 - GAIN):
+            break
+        rho = max(0.5 * rho, RHO_MIN)
+    return _Run(best, seen, len(seen) - len(inherited), restarts)
 
 
 class _Spent(Exception):
-    """The evaluation budget is spent (ends COBYLA from inside its callback)."""
+    """The run's share of the budget is spent (ends COBYLA from inside its callback)."""

@@ -101,25 +101,28 @@ def synthesise(req: Requirements, backend: Backend | None = None,
     generations the budget allows found worse ones.
     """
     if req.friction is None:
-        return _polish(pareto_search(req, backend, chunk))
+        return _polish(pareto_search(req, backend, chunk), backend)
     plain = synthesise(replace(req, cables=Cables()), backend, chunk)
     seeds = tuple(c.x for c in plain.front[:req.optimizer.population])
     return _polish(replace(pareto_search(req, backend, chunk, seeds), seeded=len(seeds),
-                           plain_evaluations=plain.evaluations + plain.polish_evaluations))
+                           plain_evaluations=plain.evaluations + plain.polish_evaluations),
+                   backend)
 
 
-def _polish(syn: Synthesis) -> Synthesis:
+def _polish(syn: Synthesis, backend: Backend | None) -> Synthesis:
     """``syn`` with NSGA-II's smallest-force designs polished by the local constrained
-    search (:func:`~tenstack.design.polish.polish`, from the front's designs; here:
-    its steps are sequential), the polished design first on the front and chosen
-    when it needs less force."""
+    search (:func:`~tenstack.design.polish.polish`, from the front's designs, its
+    independent runs on ``backend``), the polished design first on the front and
+    chosen when it needs less force."""
+    from functools import partial
+
     from tenstack.design.polish import polish
 
     req = syn.requirements
     if syn.best is None:
         return syn
-    done = polish((syn.best, *syn.front), lambda x: evaluate(req, x), req,
-                  req.search.bounds, req.optimizer.polish)
+    done = polish((syn.best, *syn.front), partial(evaluate, req), req,
+                  req.search.bounds, req.optimizer.polish, backend)
     if not done.improved:
         return replace(syn, polish_evaluations=done.evaluations)
     return replace(syn, front=(done.best, *syn.front), best=done.best, polished=done.best,
