@@ -4,7 +4,8 @@
 #     tools/mutation.sh            # model/segment.py, analysis/singularity.py and
 #                                  # analysis/energy.py ([tool.mutmut] in pyproject.toml)
 #     tools/mutation.sh statics    # the statics core: statics/model.py (the kernel too),
-#                                  # solvers.py, equilibria.py, loads.py, stability.py
+#                                  # solvers.py, contact_newton.py, equilibria.py,
+#                                  # loads.py, stability.py
 #     tools/mutation.sh optimize   # design/optimize.py
 #     tools/mutation.sh --max-children 1 'tenstack.analysis.energy*'   # one module, one worker
 #     tools/mutation.sh statics --max-children 1 'tenstack.statics.loads*'   # one of a group

@@ -20,6 +20,7 @@ from pathlib import Path
 #: search over starts, the loads (compliance, critical load) and stability.
 STATICS = {
     "only_mutate": ["src/tenstack/statics/model.py", "src/tenstack/statics/solvers.py",
+                    "src/tenstack/statics/contact_newton.py",
                     "src/tenstack/statics/equilibria.py", "src/tenstack/statics/loads.py",
                     "src/tenstack/statics/stability.py"],
     "tests": ["tests/test_mutation_kills_statics.py", "tests/test_statics.py",

@@ -22,12 +22,13 @@ import numpy as np
 
 from tenstack.model.stack import segment_names
 from tenstack.statics.command import Command
+from tenstack.statics.contact_newton import feasible_here
 from tenstack.statics.contacts import contact_reports
 from tenstack.statics.control import TENSION, ControlMode
 from tenstack.statics.failures import Failure, Reason
 from tenstack.statics.model import FloatArray, StackModel, evaluate, in_range
 from tenstack.statics.results import ContactEvent, SingularCrossing, SnapThrough
-from tenstack.statics.solvers import Solved, State, feasible_here, newton_tension
+from tenstack.statics.solvers import Solved, State, newton_tension
 from tenstack.statics.stability import is_stable
 from tenstack.statics.stall import Stall, locate_stall, refit_multipliers, stall_predictor
 

@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from tenstack.statics.command import Command, cable_pair, load_rate
+from tenstack.statics.contact_newton import feasible_here, solve_contact
 from tenstack.statics.contacts import Constraint
 from tenstack.statics.descent import descend
 from tenstack.statics.eyelets import EyeletReport
@@ -30,14 +31,12 @@ from tenstack.statics.solvers import (
     NEWTON_MAXIT,
     Solved,
     State,
-    feasible_here,
     kkt_matrix,
     length_starts,
     minimise_length,
     newton_kkt,
     newton_tension,
     solve_active_set,
-    solve_contact,
 )
 from tenstack.statics.stability import is_stable, softest_mode
 

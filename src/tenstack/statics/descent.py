@@ -18,7 +18,7 @@ moves in short steps and stops at every constraint it meets on the way:
   to the first contact, which becomes active;
 * a constraint whose multiplier would be negative (it would pull) is released.
 
-At the end the active-set Newton of :func:`~tenstack.statics.solvers.solve_contact`
+At the end the active-set Newton of :func:`~tenstack.statics.contact_newton.solve_contact`
 polishes the point to the KKT conditions.
 """
 
@@ -27,6 +27,7 @@ from __future__ import annotations
 import numpy as np
 
 from tenstack.kinematics.clearance import smallest_gap, touching
+from tenstack.statics.contact_newton import solve_contact
 from tenstack.statics.contacts import (
     ACTIVATE_RTOL,
     Constraint,
@@ -37,7 +38,7 @@ from tenstack.statics.contacts import (
 )
 from tenstack.statics.failures import Failure, Reason
 from tenstack.statics.model import FloatArray, StackModel, evaluate, in_range
-from tenstack.statics.solvers import Solved, gradient_tolerance, solve_contact
+from tenstack.statics.solvers import Solved, gradient_tolerance
 
 #: Largest joint move of one descent step [rad]: the fall is followed, not jumped.
 DESCENT_STEP = 0.1

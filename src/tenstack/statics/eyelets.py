@@ -317,7 +317,7 @@ def newton_friction(m: StackModel, s: Setting, a: FloatArray, lam: FloatArray,
 
     Unknowns: alpha, the multipliers of the holding eyelets (``lam`` (2, n),
     read where held) and the contact forces. A stop crossed on the way joins
-    the contacts (as in :func:`tenstack.statics.solvers.newton_contact`).
+    the contacts (as in :func:`tenstack.statics.contact_newton.newton_contact`).
     The result's ``lam`` is ``s.actuator`` (set by the caller in length
     control), ``active`` the taut cables.
     """

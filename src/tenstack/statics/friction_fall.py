@@ -46,11 +46,11 @@ import numpy as np
 from tenstack.statics.capstan import Eyelets, beyond, chain, material
 from tenstack.statics.command import Command
 from tenstack.statics.compliance import stretched
+from tenstack.statics.contact_newton import feasible_here
 from tenstack.statics.contacts import Stop
 from tenstack.statics.eyelets import SLIP_IN, SLIP_OUT, FrictionState, Setting, system
 from tenstack.statics.model import FloatArray, StackModel, evaluate
 from tenstack.statics.return_mapping import inconsistent
-from tenstack.statics.solvers import feasible_here
 
 #: Largest move of one step of the fall [rad].
 MAX_STEP = 0.05
