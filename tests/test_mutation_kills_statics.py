@@ -594,3 +594,26 @@ def test_minimise_length_descends_inside_its_bound():
     assert free.a[2] > 1.5
     assert np.all(np.abs(held.a) <= bound) and abs(held.a[2]) < 0.3
     assert np.abs(evaluate(m, held.a, held.lam, zero3).grad).max() < 1e-9
+
+
+@pytest.mark.parametrize("status, message, says", [
+    (4, "Inequality constraints incompatible",
+     "the commanded lengths cannot be reached: no pose has both cables at most that long "
+     "(they would have to stretch)"),
+    (8, "Positive directional derivative for linesearch",
+     "the commanded lengths cannot be reached: no pose has both cables at most that long "
+     "(they would have to stretch)"),
+    (9, "Iteration limit reached",
+     "the commanded lengths cannot be reached with every |alpha| <= pi "
+     "(Iteration limit reached)"),
+])
+def test_unreachable_lengths_say_why_by_slsqp_exit(status, message, says):
+    """Length control's fallback names why SLSQP's answer is out of range: no pose meets
+    both cables' constraints (SLSQP's exits 4 and 8) or the answer folds past pi."""
+    from scipy.optimize import OptimizeResult
+
+    from tenstack.statics.failures import Reason
+    from tenstack.statics.solvers import _unreachable
+
+    r = _unreachable(OptimizeResult(status=status, message=message, x=np.zeros(3)))
+    assert r.reason is Reason.UNREACHABLE and r.message == says

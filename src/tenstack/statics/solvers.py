@@ -272,9 +272,17 @@ def minimise_length(m: StackModel, a0: FloatArray, cmd: FloatArray, load: FloatA
     return st
 
 
+#: SLSQP's exit modes that say no pose meets the cables' constraints: 4, its linearised
+#: constraints are incompatible; 8, its line search finds no descent of the merit
+#: function (where the constraints cannot be met near the start).
+_NO_POSE = (4, 8)
+
+
 def _unreachable(res: OptimizeResult) -> Failure:
-    if getattr(res, "status", 0) == 8 or "ncompatible" in str(getattr(res, "message", "")):
+    """Why SLSQP's answer left the joint range: no pose has both cables that short, or
+    (any other exit) the answer needs some |alpha| >= pi, with SLSQP's message."""
+    if res.status in _NO_POSE:
         return Failure(Reason.UNREACHABLE, "the commanded lengths cannot be reached: no pose "
                        "has both cables at most that long (they would have to stretch)")
     return Failure(Reason.UNREACHABLE, "the commanded lengths cannot be reached with every "
-                   f"|alpha| <= pi ({getattr(res, 'message', '')})")
+                   f"|alpha| <= pi ({res.message})")
