@@ -1,0 +1,74 @@
+"""Tests that kill loads.py and solvers.py mutants the other tests let live
+(``tools/mutation.sh statics``).
+
+Each states a property of the tip compliance (its exactly singular case, its
+failure), the critical load or length control's fallback descent (SLSQP)
+that a mutant breaks.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tenstack import statics
+from tenstack.model.segment import Segment
+from tenstack.model.springs import Springs
+from tenstack.model.stack import Stack
+from tenstack.statics.model import evaluate, model
+
+GOOD = Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3)
+
+
+def test_compliance_where_nothing_is_stiff_is_exactly_singular():
+    """Springs of zero stiffness, no tension, no load: Pi = 0 at every pose, so every
+    pose is an equilibrium and its Hessian is exactly zero. No load increment has a
+    unique response: the compliance is infinite, the stiffness zero."""
+    limp = Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 2, Springs(0.0, 0.0))
+    a = np.array([0.3, -0.2])
+    pi, grad, hess = statics.potential(limp, a, (0.0, 0.0))
+    assert pi == 0.0 and not grad.any() and not hess.any()
+    eq = statics.Equilibrium(
+        alphas=a, tensions=np.zeros(2), lengths=np.zeros(2), tip=np.zeros(3), energy=0.0,
+        potential=0.0, stable=False, success=True, reason="", mode="tension",
+        tip_force=(0.0, 0.0), tip_moment=0.0)
+    comp = statics.compliance(limp, eq)
+    assert comp.success is False and comp.rank == 0
+    assert comp.reason == "singular Hessian: the equilibrium is critical"
+    assert comp.compliance.shape == comp.stiffness.shape == (3, 3)
+    assert np.isposinf(comp.compliance).all() and not comp.stiffness.any()
+
+
+def test_compliance_of_no_equilibrium_is_a_typed_failure():
+    eq = statics.equilibrium(GOOD, lengths=(0.5, 0.5))
+    comp = statics.compliance(GOOD, eq)
+    assert comp.success is False and comp.rank == 0 and comp.reason == "no equilibrium"
+
+
+def test_minimise_length_says_when_the_lengths_need_a_joint_past_pi():
+    """Shortening the left cable by 2 and paying out the right one: SLSQP ends at the
+    joint limit, outside the joint range, with no incompatibility of the cable
+    constraints: the lengths cannot be reached with every |alpha| <= pi."""
+    from tenstack.statics.failures import Failure, Reason
+    from tenstack.statics.solvers import minimise_length
+
+    m = model(GOOD)
+    zero3 = np.zeros(3)
+    home = evaluate(m, zero3, np.zeros(2), zero3).lengths
+    r = minimise_length(m, zero3, home + np.array([-2.0, 0.5]), zero3)
+    assert isinstance(r, Failure) and r.reason is Reason.UNREACHABLE
+    # ... in SLSQP's own words for why it stopped there (it took the limit for a minimum)
+    assert r.message == ("the commanded lengths cannot be reached with every |alpha| <= pi "
+                         "(Optimization terminated successfully)")
+
+
+def test_critical_load_reads_its_direction_as_numbers_whatever_their_shape():
+    # two numbers are a force, in any shape (a column of a table, say)
+    flat = statics.critical_load(GOOD, tensions=(0.3, 0.1), direction=(0.0, -1.0))
+    column = statics.critical_load(GOOD, tensions=(0.3, 0.1), direction=[[0.0], [-1.0]])
+    assert flat.success and column.success
+    assert column.direction == flat.direction == (0.0, -1.0, 0.0)
+    assert column.load == flat.load
+    # ... and what is not a number is a ValueError (one line at the command line)
+    with pytest.raises(ValueError):
+        statics.critical_load(GOOD, tensions=(0.3, 0.1), direction=("down", 1.0))
