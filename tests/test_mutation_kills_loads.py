@@ -48,7 +48,8 @@ def test_compliance_of_no_equilibrium_is_a_typed_failure():
 def test_minimise_length_says_when_the_lengths_need_a_joint_past_pi():
     """Shortening the left cable by 2 and paying out the right one: SLSQP ends at the
     joint limit, outside the joint range, with no incompatibility of the cable
-    constraints: the lengths cannot be reached with every |alpha| <= pi."""
+    constraints: the lengths cannot be reached with every |alpha| <= pi (the real
+    SLSQP run behind tests/test_mutation_kills_statics.py's exit-by-exit test)."""
     from tenstack.statics.failures import Failure, Reason
     from tenstack.statics.solvers import minimise_length
 
