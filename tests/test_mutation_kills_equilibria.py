@@ -220,6 +220,15 @@ def test_the_search_is_reproducible_from_its_seed():
     assert run() == first and run() == first
 
 
+def test_a_find_at_three_quarters_of_the_budget_is_not_in_its_last_quarter():
+    # seed 4: the third of four starts finds the last new equilibrium; the last quarter
+    # of the budget is the fourth start alone
+    es = statics.equilibria(SNAPPY2, tensions=(0.4, 0.4), starts=4, seed=4)
+    assert es.last_new == 3 and es.starts == 4
+    assert not es.budget_reached
+    assert es.reason == "4 starts; the last new equilibrium at start 3"
+
+
 def test_more_starts_than_one_batch_are_counted_exactly():
     # one segment: the fold of the starts into alpha_A >= 0 reads the only angle
     one = Stack.regular(Segment(0.6, 0.25, 0.7, 1.0, 0.5), 1, Springs(free_length_ratio=0.65))
