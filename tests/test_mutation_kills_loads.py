@@ -73,3 +73,16 @@ def test_critical_load_reads_its_direction_as_numbers_whatever_their_shape():
     # ... and what is not a number is a ValueError (one line at the command line)
     with pytest.raises(ValueError):
         statics.critical_load(GOOD, tensions=(0.3, 0.1), direction=("down", 1.0))
+
+
+def test_critical_load_is_the_same_whatever_the_ramp_and_the_step_past_it_is_an_equilibrium():
+    ref = statics.critical_load(GOOD, tensions=(0.3, 0.0))
+    short = statics.critical_load(GOOD, tensions=(0.3, 0.0), max_load=1.0)
+    assert ref.success and short.success
+    # each located to rtol x its max_load (the default: 100 k x size) below the same fold
+    lmax = 100.0 * model(GOOD).stiffness * model(GOOD).size
+    assert abs(short.load - ref.load) <= 1e-12 * (lmax + 1.0)
+    # 4 rtol past the fold (4e-12 N on this ramp) the release may find no equilibrium
+    # yet: then there is none to report, never a failed one
+    for crit in (ref, short):
+        assert crit.after is None or (crit.after.success and crit.after.tip_force[1] < 0)
