@@ -87,21 +87,3 @@ def test_critical_load_is_the_same_whatever_the_ramp_and_the_step_past_it_is_an_
     for crit in (ref, short):
         assert crit.after is None or (crit.after.success and crit.after.tip_force[1] < 0)
 
-
-def test_minimise_length_keeps_a_start_inside_its_bound_from_the_minimum_beyond_it():
-    """tests/test_mutation_kills_statics.py's descent from (1, 1, 1), with |alpha_3| <= 1
-    this time (the start itself inside the bound): unbounded, SLSQP reaches the minimum
-    at alpha_3 = 1.66; bounded, the one with the last joint nearly straight."""
-    from tenstack.statics.solvers import State, minimise_length
-
-    latch = Stack.regular(Segment(0.6, 0.25, 0.7, 1.0, 0.5), 3, Springs(free_length_ratio=0.8))
-    m = model(latch)
-    zero3 = np.zeros(3)
-    cmd = evaluate(m, zero3, np.zeros(2), zero3).lengths + np.array([-0.3, 1.0])
-    free = minimise_length(m, np.ones(3), cmd, zero3)
-    bound = np.array([2.0, 2.0, 1.0])
-    held = minimise_length(m, np.ones(3), cmd, zero3, bound=bound)
-    assert isinstance(free, State) and isinstance(held, State)
-    assert free.a[2] > 1.5
-    assert np.all(np.abs(held.a) <= bound) and abs(held.a[2]) < 0.3
-    assert np.abs(evaluate(m, held.a, held.lam, zero3).grad).max() < 1e-9

@@ -577,10 +577,12 @@ def test_minimise_length_says_when_no_pose_has_both_cables_that_short():
                          "at most that long (they would have to stretch)")
 
 
-def test_minimise_length_descends_inside_its_bound():
+@pytest.mark.parametrize("last", [0.5, 1.0])
+def test_minimise_length_descends_inside_its_bound(last):
     """A bound on the joints steers SLSQP's descent: from (1, 1, 1) with |alpha_3| <= 0.5
-    it reaches the minimum with the last joint nearly straight, not the one the unbounded
-    descent reaches (alpha_3 = 1.66)."""
+    (the start clipped to it) or <= 1 (the start inside it) it reaches the minimum with
+    the last joint nearly straight, not the one the unbounded descent reaches
+    (alpha_3 = 1.66)."""
     from tenstack.statics.solvers import State, minimise_length
 
     m = model(LATCH)
@@ -588,7 +590,7 @@ def test_minimise_length_descends_inside_its_bound():
     home = evaluate(m, zero3, np.zeros(2), zero3).lengths
     cmd = home + np.array([-0.3, 1.0])
     free = minimise_length(m, np.ones(3), cmd, zero3)
-    bound = np.array([2.0, 2.0, 0.5])
+    bound = np.array([2.0, 2.0, last])
     held = minimise_length(m, np.ones(3), cmd, zero3, bound=bound)
     assert isinstance(free, State) and isinstance(held, State)
     assert free.a[2] > 1.5
