@@ -617,3 +617,35 @@ def test_unreachable_lengths_say_why_by_slsqp_exit(status, message, says):
 
     r = _unreachable(OptimizeResult(status=status, message=message, x=np.zeros(3)))
     assert r.reason is Reason.UNREACHABLE and r.message == says
+
+
+def test_reduced_jacobian_of_a_friction_state_keeps_the_eigenvalues_of_its_jacobian():
+    """With eyelet friction the equilibrium residual's Jacobian is not symmetric; on a
+    pose with no active constraint the reduced Jacobian Z^T J Z (Z an orthonormal basis
+    of all motions) has J's eigenvalues, and the slowest return rate is their smallest
+    real part. A gradient state has none."""
+    from tenstack.model.cables import Cables
+    from tenstack.statics.command import Command
+    from tenstack.statics.control import TensionControl
+    from tenstack.statics.friction import friction_mode
+    from tenstack.statics.solvers import State
+    from tenstack.statics.stability import reduced_jacobian, smallest_real_part
+
+    stack = Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3)
+    cables = Cables(0.1)
+    eq = statics.equilibrium(stack, tensions=(2.0, 0.5), cables=cables)
+    assert eq.success
+    m = model(stack)
+    u = Command.of(np.array([2.0, 0.5]), np.zeros(3))
+    plain = State(eq.alphas.copy(), eq.tensions.copy(), eq.active,
+                  evaluate(m, eq.alphas, np.zeros(2), u.load))
+    assert reduced_jacobian(plain) is None and math.isnan(smallest_real_part(plain))
+    fs = friction_mode(TensionControl(), stack, cables).resume(m, plain, eq.friction, u)
+    J = fs.jacobian()
+    assert J is not None and fs.rows().shape[0] == 0
+    assert np.abs(J - J.T).max() > 1e-6  # not a gradient system
+    jr = reduced_jacobian(fs)
+    assert jr is not None and jr.shape == J.shape
+    want, got = np.linalg.eigvals(J), np.linalg.eigvals(jr)
+    np.testing.assert_allclose(np.sort_complex(got), np.sort_complex(want), atol=1e-9)
+    assert smallest_real_part(fs) == pytest.approx(want.real.min(), rel=1e-12)
