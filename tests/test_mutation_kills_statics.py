@@ -89,6 +89,20 @@ def test_piece_at_a_zero_length_piece_is_one_sided_from_the_feasible_side(side):
     assert math.copysign(1.0, d1) == -side
 
 
+@pytest.mark.parametrize("scale", [1e-4, 1e5])
+def test_a_zero_length_piece_scales_with_the_design(scale):
+    """rho is a length: scaling every length of a segment by s scales rho, rho' and
+    rho'' by s, also at a zero-length piece, where the one-sided branch must be taken
+    at every scale (its threshold is a fraction of the stack's size)."""
+    seg = Segment(0.0, 0.3, 0.0, 0.3, 0.3)
+    big = Segment(*(scale * v for v in seg.params))
+    a0 = math.pi / 6
+    want = piece(seg, a0, 1, sum(seg.params))
+    got = piece(big, a0, 1, sum(big.params))
+    assert got[0] <= 1e-8 * sum(big.params)
+    np.testing.assert_allclose(got[1:], scale * np.array(want[1:]), rtol=1e-9)
+
+
 # ------------------------------------------------------------ the kernel
 
 #: three different segments, one linear spring pair and two tension-only ones
