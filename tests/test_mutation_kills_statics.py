@@ -663,3 +663,28 @@ def test_reduced_jacobian_of_a_friction_state_keeps_the_eigenvalues_of_its_jacob
     want, got = np.linalg.eigvals(J), np.linalg.eigvals(jr)
     np.testing.assert_allclose(np.sort_complex(got), np.sort_complex(want), atol=1e-9)
     assert smallest_real_part(fs) == pytest.approx(want.real.min(), rel=1e-12)
+
+
+@pytest.mark.parametrize("n", [2, 3])
+@pytest.mark.parametrize("far", [False, True])
+def test_length_starts_step_along_the_motions_that_keep_the_cable_lengths(n, far):
+    """Length control's fallback starts: a0 first, then a0 +- 0.05 along an orthonormal
+    basis of the motions that keep both cables at their lengths to first order (with
+    two joints there are none: every direction of a basis), home last if ``far``."""
+    from tenstack.statics.solvers import length_starts
+
+    stack = Stack.regular(Segment(0.2, 0.9, 0.1, 1.0, 0.8), n)
+    m = model(stack)
+    a0 = np.linspace(0.3, -0.2, n)
+    starts = length_starts(m, a0, np.zeros(3), far)
+    assert starts[0] is a0
+    steps = np.array([s - a0 for s in starts[1:len(starts) - far]])
+    assert len(steps) == (2 * (n - 2) if n > 2 else 2 * n)
+    np.testing.assert_allclose(steps[0::2], -steps[1::2], atol=1e-15)
+    basis = steps[0::2] / 0.05
+    np.testing.assert_allclose(basis @ basis.T, np.eye(len(basis)), atol=1e-12)
+    if n > 2:
+        drho = evaluate(m, a0, np.zeros(2), np.zeros(3)).drho
+        np.testing.assert_allclose(drho @ basis.T, 0.0, atol=1e-12)
+    if far:
+        np.testing.assert_array_equal(starts[-1], np.zeros(n))
