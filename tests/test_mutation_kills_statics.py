@@ -89,6 +89,20 @@ def test_piece_at_a_zero_length_piece_is_one_sided_from_the_feasible_side(side):
     assert math.copysign(1.0, d1) == -side
 
 
+@pytest.mark.parametrize("scale", [1e-4, 1e5])
+def test_a_zero_length_piece_scales_with_the_design(scale):
+    """rho is a length: scaling every length of a segment by s scales rho, rho' and
+    rho'' by s, also at a zero-length piece, where the one-sided branch must be taken
+    at every scale (its threshold is a fraction of the stack's size)."""
+    seg = Segment(0.0, 0.3, 0.0, 0.3, 0.3)
+    big = Segment(*(scale * v for v in seg.params))
+    a0 = math.pi / 6
+    want = piece(seg, a0, 1, sum(seg.params))
+    got = piece(big, a0, 1, sum(big.params))
+    assert got[0] <= 1e-8 * sum(big.params)
+    np.testing.assert_allclose(got[1:], scale * np.array(want[1:]), rtol=1e-9)
+
+
 # ------------------------------------------------------------ the kernel
 
 #: three different segments, one linear spring pair and two tension-only ones
@@ -619,3 +633,60 @@ def test_unreachable_lengths_say_why_by_slsqp_exit(status, message, says):
 
     r = _unreachable(OptimizeResult(status=status, message=message, x=np.zeros(3)))
     assert r.reason is Reason.UNREACHABLE and r.message == says
+
+
+def test_reduced_jacobian_of_a_friction_state_keeps_the_eigenvalues_of_its_jacobian():
+    """With eyelet friction the equilibrium residual's Jacobian is not symmetric; on a
+    pose with no active constraint the reduced Jacobian Z^T J Z (Z an orthonormal basis
+    of all motions) has J's eigenvalues, and the slowest return rate is their smallest
+    real part. A gradient state has none."""
+    from tenstack.model.cables import Cables
+    from tenstack.statics.command import Command
+    from tenstack.statics.control import TensionControl
+    from tenstack.statics.friction import friction_mode
+    from tenstack.statics.solvers import State
+    from tenstack.statics.stability import reduced_jacobian, smallest_real_part
+
+    stack = Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3)
+    cables = Cables(0.1)
+    eq = statics.equilibrium(stack, tensions=(2.0, 0.5), cables=cables)
+    assert eq.success
+    m = model(stack)
+    u = Command.of(np.array([2.0, 0.5]), np.zeros(3))
+    plain = State(eq.alphas.copy(), eq.tensions.copy(), eq.active,
+                  evaluate(m, eq.alphas, np.zeros(2), u.load))
+    assert reduced_jacobian(plain) is None and math.isnan(smallest_real_part(plain))
+    fs = friction_mode(TensionControl(), stack, cables).resume(m, plain, eq.friction, u)
+    J = fs.jacobian()
+    assert J is not None and fs.rows().shape[0] == 0
+    assert np.abs(J - J.T).max() > 1e-6  # not a gradient system
+    jr = reduced_jacobian(fs)
+    assert jr is not None and jr.shape == J.shape
+    want, got = np.linalg.eigvals(J), np.linalg.eigvals(jr)
+    np.testing.assert_allclose(np.sort_complex(got), np.sort_complex(want), atol=1e-9)
+    assert smallest_real_part(fs) == pytest.approx(want.real.min(), rel=1e-12)
+
+
+@pytest.mark.parametrize("n", [2, 3])
+@pytest.mark.parametrize("far", [False, True])
+def test_length_starts_step_along_the_motions_that_keep_the_cable_lengths(n, far):
+    """Length control's fallback starts: a0 first, then a0 +- 0.05 along an orthonormal
+    basis of the motions that keep both cables at their lengths to first order (with
+    two joints there are none: every direction of a basis), home last if ``far``."""
+    from tenstack.statics.solvers import length_starts
+
+    stack = Stack.regular(Segment(0.2, 0.9, 0.1, 1.0, 0.8), n)
+    m = model(stack)
+    a0 = np.linspace(0.3, -0.2, n)
+    starts = length_starts(m, a0, np.zeros(3), far)
+    assert starts[0] is a0
+    steps = np.array([s - a0 for s in starts[1:len(starts) - far]])
+    assert len(steps) == (2 * (n - 2) if n > 2 else 2 * n)
+    np.testing.assert_allclose(steps[0::2], -steps[1::2], atol=1e-15)
+    basis = steps[0::2] / 0.05
+    np.testing.assert_allclose(basis @ basis.T, np.eye(len(basis)), atol=1e-12)
+    if n > 2:
+        drho = evaluate(m, a0, np.zeros(2), np.zeros(3)).drho
+        np.testing.assert_allclose(drho @ basis.T, 0.0, atol=1e-12)
+    if far:
+        np.testing.assert_array_equal(starts[-1], np.zeros(n))
