@@ -13,10 +13,16 @@ the joint angles, the damping behind the stability label
     c d alpha / dt = -r(alpha),
 
 r the equilibrium residual of virtual work with the eyelet states of the fall:
-with compliant cables a return mapping per step, an eyelet whose cable would
-slide against its slip sticking and one whose tension ratio reaches its cone
-slipping (:class:`_Sticking`: the stick state that ends the chatter of a slip
-direction flipping every step); with inextensible cables every eyelet slipping
+with compliant cables a stick state (:mod:`tenstack.statics.fall_stick`: an
+eyelet whose cable would slide against its slip sticks, one whose tension
+ratio reaches its cone's bound slips; it ends the chatter of a slip direction
+flipping every step), each switch located within its step (the first zero of
+the largest switching function along the step, :func:`_locate`, to
+:data:`EVENT_TOL`) and the motion restarted there with the new states, so the
+landing converges with the tolerance at the integrator's order (released
+1e-2 off the jammed S-bend: 7.4e-5, 1.5e-5, 4.2e-6 from 1e-3 to 1e-6; 1.1e-2,
+9.0e-4, 1.6e-4 where a switch was taken at the end of the step that crossed
+it: tests/test_friction_fall.py); with inextensible cables every eyelet slipping
 the way its cable has moved since the fold (towards the actuator where the
 length beyond it shrank). The segments' stops are held (a joint that reaches
 its stop stays there while the force presses it on). It is integrated (c = 1;
@@ -38,18 +44,17 @@ with the piece tensions of that pose frozen (which stops at bodies,
 
 from __future__ import annotations
 
-from dataclasses import replace
+from collections.abc import Callable
+from functools import partial
 from typing import NamedTuple
 
 import numpy as np
 
-from tenstack.statics.capstan import Eyelets, beyond, chain, material
-from tenstack.statics.command import Command
-from tenstack.statics.compliance import stretched
+from tenstack.statics.capstan import Eyelets, beyond, chain
 from tenstack.statics.contacts import Stop
-from tenstack.statics.eyelets import SLIP_IN, SLIP_OUT, FrictionState, Setting, system
+from tenstack.statics.eyelets import SLIP_IN, SLIP_OUT, FrictionState
+from tenstack.statics.fall_stick import Sticking
 from tenstack.statics.model import FloatArray, StackModel, evaluate
-from tenstack.statics.return_mapping import inconsistent
 from tenstack.statics.solvers import feasible_here
 
 #: Largest move of one step of the fall [rad].
@@ -64,8 +69,11 @@ FLOW_TOL = 1e-3
 #: (1 / (k size^2 + |T| size) with unit damping).
 FIRST_TIME = 0.1
 MIN_TIME = 1e-8
-#: Newton iterations for a compliant cable's tension at one pose of the fall.
-WINCH_MAXIT = 50
+#: A switch of an eyelet's state is located within its step to this [rad]
+#: (:func:`_locate`).
+EVENT_TOL = 1e-12
+#: Evaluations of the switching functions to locate one switch at most.
+EVENT_MAXIT = 60
 
 
 class Fall(NamedTuple):
@@ -80,7 +88,7 @@ class Fall(NamedTuple):
     #: whether it settled (not: bodies about to meet, or not settled in MAX_STEPS)
     landed: bool
     #: compliant cables: the friction state there with the fall's stick states
-    #: (:class:`_Sticking`); None for inextensible cables
+    #: (:class:`~tenstack.statics.fall_stick.Sticking`); None for inextensible cables
     state: FrictionState | None = None
 
 
@@ -96,7 +104,7 @@ def fall_path(m: StackModel, ey: Eyelets, fs: FrictionState, a0: FloatArray,
     Length control with a compliant cable: ``winch`` the commanded (unstretched)
     lengths, the tensions those the cables' stretch gives at every pose of the
     fall (``actuator`` unused). Compliant cables have a stick state in the fall
-    (:class:`_Sticking`); an inextensible cable's eyelets slip all the way, each
+    (:mod:`tenstack.statics.fall_stick`); an inextensible cable's eyelets slip all the way, each
     the way its cable has moved since the fold.
     """
     n = m.n
@@ -106,7 +114,7 @@ def fall_path(m: StackModel, ey: Eyelets, fs: FrictionState, a0: FloatArray,
     slack = actuator <= 0
     stops = m.stops
     scale = m.stiffness * m.size**2 + float(np.abs(actuator).sum()) * m.size
-    sticky = _Sticking(m, ey, fs, actuator, load, winch) if ey.compliance else None
+    sticky = Sticking(m, ey, fs, actuator, load, winch) if ey.compliance else None
 
     def forces(at: FloatArray) -> tuple[FloatArray, FloatArray]:
         if sticky is not None:
@@ -120,164 +128,111 @@ def fall_path(m: StackModel, ey: Eyelets, fs: FrictionState, a0: FloatArray,
             return Fall(at, sign, _on_stops(m, at), landed)
         return Fall(at, sticky.sign.copy(), _on_stops(m, at), landed, sticky.state(at))
 
+    if sticky is not None:
+        # the fold's states, consistent along the command, made so along the motion
+        sticky.map_states(a, partial(_velocity, a=a, stops=stops))
     h = FIRST_TIME / scale  # the motion's time step (damping c = 1: time per unit c)
     for _ in range(MAX_STEPS):
         r, J = forces(a)
-        at_stop = np.abs(a) >= stops - 1e-15
-        # a joint on its stop stays there while the force presses it on
-        free = ~(at_stop & (np.sign(a) * -r > 0))
-        # one step h and two of h/2 of linearly implicit Euler: their difference is the
-        # local error of the path (step doubling); the two halves are taken
-        d1 = _implicit(J, r, free, h)
-        mid = np.clip(a - _implicit(J, r, free, 0.5 * h), -stops, stops)
-        r2, J2 = forces(mid)
-        d = (a - mid) + _implicit(J2, r2, free, 0.5 * h)
+        free = _free(a, r, stops)
+
+        def step(t: float, r: FloatArray = r, J: FloatArray = J, free: np.ndarray = free,
+                 a: FloatArray = a) -> tuple[FloatArray, FloatArray, FloatArray]:
+            # one step t and two of t/2 of linearly implicit Euler: their difference is
+            # the local error of the path (step doubling); the two halves are taken
+            d1 = _implicit(J, r, free, t)
+            mid = np.clip(a - _implicit(J, r, free, 0.5 * t), -stops, stops)
+            r2, J2 = forces(mid)
+            d = (a - mid) + _implicit(J2, r2, free, 0.5 * t)
+            return np.clip(a - d, -stops, stops), d, d1
+
+        nxt, d, d1 = step(h)
         big = float(np.abs(d).max())
         if (float(np.abs(d - d1).max()) > FLOW_TOL or big > MAX_STEP) and h > MIN_TIME / scale:
             h *= 0.5
             continue
-        nxt = np.clip(a - d, -stops, stops)
+        whole = True
+        if sticky is not None:
+            # an eyelet's state switches within the step: the step ends at the switch
+            def probe(t: float, a: FloatArray = a) -> tuple[float, FloatArray]:
+                at = a if t == 0.0 else step(t)[0]
+                return _switching(sticky, at, stops), at
+
+            t, at = _locate(probe, h)
+            if t < h:
+                nxt, whole = at, False
         on = tuple(Stop(int(i), 1 if nxt[i] > 0 else -1)
                    for i in np.flatnonzero(np.abs(nxt) >= stops - 1e-15))
         if len(m.checks.pairs) and not feasible_here(m, nxt, on):
             return end(a, False)  # bodies meet: a descent takes over
         a = nxt
         if sticky is not None:
-            sticky.map_states(a)
+            sticky.map_states(a, partial(_velocity, a=a, stops=stops), not whole)
         else:
-            moved = beyond(evaluate(m, a, np.zeros(2), load).rho) - start
-            sign = np.where(moved <= 0, SLIP_IN, SLIP_OUT)
-        if big <= STEP_TOL:
+            slid = beyond(evaluate(m, a, np.zeros(2), load).rho) - start
+            sign = np.where(slid <= 0, SLIP_IN, SLIP_OUT)
+        if whole and big <= STEP_TOL:
             return end(a, True)
-        if float(np.abs(d - d1).max()) <= 0.25 * FLOW_TOL:
+        if whole and float(np.abs(d - d1).max()) <= 0.25 * FLOW_TOL:
             h *= 2.0
     # the motion has not settled (an inextensible cable's eyelet chattering: its
     # length beyond it barely moving, where it would stick): a descent finishes it
     return end(a, False)
 
 
-class _Sticking:
-    """The eyelet states of a fall with compliant cables: a return mapping per step.
+def _free(a: FloatArray, r: FloatArray, stops: FloatArray) -> np.ndarray:
+    """The joints that move: a joint on its stop stays there while the force presses
+    it on."""
+    at_stop = np.abs(a) >= stops - 1e-15
+    return np.asarray(~(at_stop & (np.sign(a) * -r > 0)), bool)
 
-    An eyelet that sticks holds the unstretched length of cable beyond it, like
-    the statics' stick state (:mod:`tenstack.statics.eyelets`); with a
-    compliant cable that is a spring, not a constraint on alpha, so the motion
-    c alpha' = -r(alpha) keeps its form, the held pieces' tensions following
-    alpha (:func:`tenstack.statics.compliance.stretched`). The fall starts with
-    the fold's states; after every step the states are made consistent at the
-    new pose by the statics' own test
-    (:func:`tenstack.statics.return_mapping.inconsistent`, one change at a
-    time, base first): a slipping eyelet whose cable slid against its slip over
-    the step sticks (holding the length beyond it it has there: its tensions
-    do not jump), a sticking one whose tension ratio left the cone slips
-    towards the higher tension. This is the Filippov sliding motion on the
-    switching surface "no sliding at the eyelet": without it the slip
-    direction flipped every step there and the fall did not settle
-    (docs/assumptions.md). A cable slack at the fold has no tension to stick
-    with: it slips the way it has moved since the fold, and where one may go
-    taut in the fall (length control) the fall has no stick state at all
-    (``sticks``: the landing settles such a cable's going taut from the fold).
-    """
 
-    def __init__(self, m: StackModel, ey: Eyelets, fs: FrictionState, actuator: FloatArray,
-                 load: FloatArray, winch: FloatArray | None) -> None:
-        self.m, self.ey, self.fs, self.load, self.winch = m, ey, fs, load, winch
-        self.actuator = np.zeros(2) if winch is not None else np.asarray(actuator, float)
-        self.sign = np.asarray(fs.sign, np.int64).copy()
-        # a cable slack at the fold has no tension to stick with, and one that goes
-        # taut in a fall (length control) is settled at the landing from its slack
-        # (return_mapping._taut_from_slack, which needs the fold's state): such a
-        # fall has no stick state, every eyelet slips the way its cable has moved
-        # since the fold, the landing is settled from the fold
-        self.sticks = winch is None or not bool(fs.slack.any())
-        held = fs.held & ~fs.slack[:, None] & (ey.mu > 0) & self.sticks
-        if winch is not None:
-            held[:, 0] = False  # the winch holds the base: added where the cable is taut
-        self.held = np.asarray(held, bool)
-        self.refs = beyond(material(ey, fs.ev.rho, fs.pieces))
-        self.lam = np.asarray(fs.pieces, float).copy()
-        self.start = self.refs.copy()  # the lengths beyond at the last accepted pose
-        # the cables that slip the way they have moved since the fold (not asked)
-        self.fresh = np.asarray(fs.slack | (not self.sticks), bool)
-        self.fold = beyond(fs.ev.rho)
+def _velocity(r: FloatArray, a: FloatArray, stops: FloatArray) -> FloatArray:
+    """alpha' = -r of the motion (c = 1) at ``a``, the joints held on their stops still."""
+    return np.where(_free(a, r, stops), -r, 0.0)
 
-    def _setting(self, a: FloatArray) -> Setting:
-        held, refs = self.held.copy(), self.refs.copy()
-        if self.winch is not None:
-            slack = ~(evaluate(self.m, a, np.zeros(2), self.load).lengths > self.winch)
-            held[~slack, 0] = True
-            refs[:, 0] = self.winch
+
+def _switching(sticky: Sticking, a: FloatArray, stops: FloatArray) -> float:
+    """The largest switching function of the fall's eyelets at ``a`` (positive: a
+    state is contradicted there, :meth:`Sticking.switching`)."""
+    s, st = sticky.solve(a)
+    g = sticky.switching(s, st, _velocity(st.ev.grad, a, stops))
+    return float(g.max()) if g.size else -np.inf
+
+
+def _locate(probe: Callable[[float], tuple[float, FloatArray]], h: float
+            ) -> tuple[float, FloatArray]:
+    """The time t <= h of a step at which g (the largest switching function, the
+    states held; ``probe(t)``: g and the pose at t) first turns positive, and the
+    pose there, located to :data:`EVENT_TOL` rad (regula falsi, Illinois, halving
+    where g has no value); h where g(h) <= 0 or g(0) > 0 already (a state the
+    mapping left contradicted)."""
+    lo, hi = 0.0, h
+    (g_lo, p_lo), (g_hi, p_hi) = probe(0.0), probe(h)
+    if not g_hi > 0 or g_lo > 0:
+        return h, p_hi
+    side = 0
+    for _ in range(EVENT_MAXIT):
+        if float(np.abs(p_hi - p_lo).max()) <= EVENT_TOL:
+            break
+        if np.isfinite(g_lo) and np.isfinite(g_hi):
+            t = hi - g_hi * (hi - lo) / (g_hi - g_lo)
+            if not lo < t < hi:
+                t = 0.5 * (lo + hi)
         else:
-            slack = self.actuator <= 0
-        held &= ~slack[:, None]
-        return Setting(self.ey, held, self.sign, slack, refs, self.actuator, self.load)
-
-    def _solve(self, a: FloatArray) -> tuple[Setting, FrictionState]:
-        """The held pieces' tensions at ``a`` (the holding conditions solved by Newton
-        for the multipliers, alpha fixed: M_e falls with its tension), and the friction
-        state there (J the Schur complement with the tensions following alpha)."""
-        m, n = self.m, self.m.n
-        s = self._setting(a)
-        hj, he = np.nonzero(s.held)
-        self.lam[s.slack] = 0.0
-        for _ in range(WINCH_MAXIT):
-            ch, ev, _r, h, jac, G, (K, _ce) = system(m, s, a, self.lam, [], np.zeros(0))
-            if not len(hj) or float(np.abs(h).max()) <= 1e-13 * m.size:
-                break
-            try:
-                step = np.linalg.solve(K[n:, n:], h)
-            except np.linalg.LinAlgError:
-                break  # a held piece without stiffness left: keep the last tensions
-            self.lam[hj, he] = np.maximum(self.lam[hj, he] - step, 0.0)
-        jac, G = stretched(self.ey, K, jac, G)
-        active = tuple(j for j in (0, 1) if self.winch is not None and not s.slack[j])
-        st = FrictionState(a, self.actuator.copy(), active, ev, (), np.zeros(0), None,
-                           held=s.held, sign=self.sign.copy(), slack=s.slack,
-                           free=self.ey.mu == 0, chain=ch, jac=jac, grows=G, kkt=K)
-        return s, st
-
-    def forces(self, a: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """(r, J) at ``a`` with the current eyelet states."""
-        st = self._solve(a)[1]
-        return st.ev.grad, st.jac
-
-    def state(self, a: FloatArray) -> FrictionState | None:
-        """The friction state at ``a`` with the fall's eyelet states (None: the fall
-        had no stick state, ``sticks``)."""
-        if not self.sticks:
-            return None
-        st = self._solve(a)[1]
-        return replace(st, command=self.fs.command.copy(), load=self.fs.load.copy(),
-                       winch=self.fs.winch.copy(), history=self.fs.history)
-
-    def map_states(self, a: FloatArray) -> None:
-        """Make the eyelet states consistent at ``a``, the pose a step reached
-        (class docstring); the lengths beyond there start the next step."""
-        length = self.winch is not None
-        still = Command(np.zeros(2), np.zeros(2), 0.0)  # no command moves in the fall
-        seen: set[tuple[bytes, bytes]] = set()
-        if self.fresh.any():
-            moved = beyond(evaluate(self.m, a, np.zeros(2), self.load).rho) - self.fold
-            self.sign[self.fresh] = np.where(moved[self.fresh] <= 0, SLIP_IN, SLIP_OUT)
-        while True:
-            s, st = self._solve(a)
-            ell = beyond(material(self.ey, st.ev.rho, st.pieces))
-            key = (self.held.tobytes(), self.sign.tobytes())
-            asked = replace(s, slack=s.slack | self.fresh)  # the fresh cables: not asked
-            change = None if key in seen else inconsistent(st, asked, self.start, length,
-                                                           still)
-            seen.add(key)
-            if change is None:
-                self.start = ell
-                return
-            j, e, new, _late = change
-            self.held[j, e] = new == 0
-            if new == 0:
-                # it holds what it has there, with the tension it has: no jump
-                self.refs[j, e] = ell[j, e]
-                self.lam[j, e] = st.pieces[j, e]
-            else:
-                self.sign[j, e] = new
+            t = 0.5 * (lo + hi)
+        gt, pt = probe(t)
+        if gt > 0:
+            hi, g_hi, p_hi = t, gt, pt
+            if side == 1 and np.isfinite(g_lo):
+                g_lo *= 0.5  # Illinois: the end kept twice gets half its weight
+            side = 1
+        else:
+            lo, g_lo, p_lo = t, gt, pt
+            if side == -1 and np.isfinite(g_hi):
+                g_hi *= 0.5
+            side = -1
+    return hi, p_hi
 
 
 def _implicit(J: FloatArray, r: FloatArray, free: np.ndarray, h: float) -> FloatArray:
