@@ -61,10 +61,7 @@ class Sticking:
         self.m, self.ey, self.fs, self.load, self.winch = m, ey, fs, load, winch
         self.actuator = np.zeros(2) if winch is not None else np.asarray(actuator, float)
         self.sign = np.asarray(fs.sign, np.int64).copy()
-        # length control with a cable slack at the fold: no stick state at all (the
-        # landing settles its going taut from the fold)
-        self.sticks = winch is None or not bool(fs.slack.any())
-        held = fs.held & ~fs.slack[:, None] & (ey.mu > 0) & self.sticks
+        held = fs.held & ~fs.slack[:, None] & (ey.mu > 0)
         if winch is not None:
             held[:, 0] = False  # the winch holds the base: added where the cable is taut
         self.held = np.asarray(held, bool)
@@ -72,7 +69,7 @@ class Sticking:
         self.lam = np.asarray(fs.pieces, float).copy()
         # the cables slack at the fold: they slip the way they have moved since (not
         # asked) while slack, and stick from zero tension where they go taut
-        self.fresh = np.asarray(fs.slack | (not self.sticks), bool)
+        self.fresh = np.asarray(fs.slack, bool).copy()
         self.fold = beyond(fs.ev.rho)
         # the last solves (a fall asks for a pose again: a step's end is the next one's
         # start, a switch is probed where the step ends)
@@ -124,11 +121,8 @@ class Sticking:
         st = self.solve(a)[1]
         return st.ev.grad, st.jac
 
-    def state(self, a: FloatArray) -> FrictionState | None:
-        """The friction state at ``a`` with the fall's eyelet states (None: the fall
-        had no stick state, ``sticks``)."""
-        if not self.sticks:
-            return None
+    def state(self, a: FloatArray) -> FrictionState:
+        """The friction state at ``a`` with the fall's eyelet states."""
         st = self.solve(a)[1]
         return replace(st, command=self.fs.command.copy(), load=self.fs.load.copy(),
                        winch=self.fs.winch.copy(), history=self.fs.history)
@@ -155,6 +149,10 @@ class Sticking:
         slide = beyond(rates)
         floor = RATE_RTOL * float(np.abs(rates).sum())
         g = np.full((2, n), -np.inf)
+        if self.winch is not None:
+            # a cable slack at the fold goes taut where its length reaches the command
+            going = self.fresh & s.slack
+            g[going, 0] = (st.ev.lengths[going] - self.winch[going]) / self.m.size
         for e in range(n):
             for j in (0, 1):
                 if s.slack[j] or self.fresh[j] or mu[j, e] == 0 or (
@@ -180,8 +178,8 @@ class Sticking:
         if self.fresh.any():
             moved = beyond(evaluate(self.m, a, np.zeros(2), self.load).rho) - self.fold
             self.sign[self.fresh] = np.where(moved[self.fresh] <= 0, SLIP_IN, SLIP_OUT)
-            if self.winch is not None and self.sticks:
-                self._taut(a)
+            if self.winch is not None and self._taut(a):
+                crossed = False  # the switch located was that cable's going taut
         seen: set[tuple[bytes, bytes]] = set()
         while True:
             s, st = self.solve(a)
@@ -207,15 +205,17 @@ class Sticking:
                 self.refs[j, e] = ell[j, e]
                 self.lam[j, e] = st.pieces[j, e]
 
-    def _taut(self, a: FloatArray) -> None:
+    def _taut(self, a: FloatArray) -> bool:
         """A cable slack at the fold that is taut at ``a`` (length control) sticks at
         every eyelet with friction from zero tension, its slack spread over the pieces
-        in proportion to their lengths (module docstring)."""
+        in proportion to their lengths (module docstring); whether one did."""
         assert self.winch is not None
         ev = evaluate(self.m, a, np.zeros(2), self.load)
-        for j in np.flatnonzero(self.fresh & (ev.lengths > self.winch)):
+        taut = np.flatnonzero(self.fresh & (ev.lengths > self.winch))
+        for j in taut:
             ell = beyond(ev.rho)[j]
             self.refs[j] = ell * (self.winch[j] / ell[0])
             self.held[j, 1:] = self.ey.mu[j, 1:] > 0
             self.lam[j] = 0.0
             self.fresh[j] = False
+        return len(taut) > 0

@@ -167,7 +167,7 @@ class FrictionControl(ControlMode):
             mus = np.zeros(len(stops))
             if fell.landed and fell.state is not None:
                 # a compliant cable's fall ends with its eyelets' stick states: the
-                # landing is settled from them (tenstack.statics.friction_fall._Sticking);
+                # landing is settled from them (tenstack.statics.fall_stick.Sticking);
                 # where they settle to no consistent state, from the slip directions
                 first = settle(m, self.ey, fell.state, a1, u, self.length, NEWTON_MAXIT,
                                cons=cons, mu=mus)
