@@ -12,7 +12,11 @@ ended with a typed failure at s = 0.68. The larger reel-ins of the issue, (0.1, 
 and (0.3, 0.1), land too since the fall has a stick state (statics.friction_fall): an
 eyelet whose cable would stop sliding during the fall sticks instead of flipping its
 slip direction every step; they ended with typed failures at s = 0.36 and s = 0.77.
+The first one's snap lands where it does as the fall's tolerance tightens (its
+switches located within their steps).
 """
+
+import itertools
 
 import numpy as np
 import pytest
@@ -21,7 +25,12 @@ from tenstack import statics
 from tenstack.model.cables import Cables
 from tenstack.model.segment import Segment
 from tenstack.model.stack import Stack
+from tenstack.statics import friction_fall
 from tenstack.statics.capstan import Eyelets, material
+from tenstack.statics.command import Command
+from tenstack.statics.control import LengthControl
+from tenstack.statics.equilibria import state_of
+from tenstack.statics.friction import friction_mode
 from tenstack.statics.model import evaluate, model
 
 STACK = Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3)
@@ -72,3 +81,33 @@ def _check_landing(eq, lengths):
                 assert abs(ratio[e] / bound - 1.0) <= 1e-12
             else:
                 assert state == "stick" and 1 / bound <= ratio[e] <= bound
+
+
+@pytest.mark.slow
+def test_the_snap_of_the_reel_in_lands_where_it_does_as_the_falls_tolerance_tightens(
+        monkeypatch):
+    # the reel-in by (0.1, 0.05) snaps at s = 0.3613 (the fold); released there, its fall
+    # into the S-bend sticks and slips eyelets on the way. Each switch located within its
+    # step (statics.friction_fall), its landing moves by 8.4e-6 and then 9.3e-7 from the
+    # fall's tolerance 1e-4 to 1e-5 to 1e-6 (the first-order path, h ~ sqrt(tol));
+    # switched at the end of the step that crossed them, it moved by 6.8e-4 and 1.0e-4
+    rest = statics.equilibrium(STACK, tensions=(0.0, 0.0)).lengths
+    pull = np.array([0.1, 0.05])
+    eq = statics.equilibrium(STACK, lengths=rest - 0.3612 * pull, cables=CABLES)
+    assert eq.success and not eq.snaps
+    m = model(STACK)
+    past = rest - 0.3613 * pull
+    mode = friction_mode(LengthControl(), STACK, CABLES)
+    fs = mode.resume(m, state_of(m, eq), eq.friction, Command.of(past, np.zeros(3)))
+    a0 = fs.a + 1e-3 * np.array([-0.6, 1.0, 1.0])
+    ey = Eyelets.build(STACK, CABLES)
+    monkeypatch.setattr(friction_fall, "MAX_STEPS", 5000)
+    landings = []
+    for tol in (1e-4, 1e-5, 1e-6):
+        monkeypatch.setattr(friction_fall, "FLOW_TOL", tol)
+        fell = friction_fall.fall_path(m, ey, fs, a0, np.zeros(2), np.zeros(3), past)
+        assert fell.landed and fell.a[0] < -0.05 < 0.05 < fell.a[1]  # into the S-bend
+        landings.append(fell.a)
+    first, second = (float(np.abs(b - a).max()) for a, b in itertools.pairwise(landings))
+    assert second <= 2e-6
+    assert second <= 0.5 * first
