@@ -51,11 +51,11 @@ from typing import NamedTuple
 import numpy as np
 
 from tenstack.statics.capstan import Eyelets, beyond, chain
+from tenstack.statics.contact_newton import feasible_here
 from tenstack.statics.contacts import Stop
 from tenstack.statics.eyelets import SLIP_IN, SLIP_OUT, FrictionState
 from tenstack.statics.fall_stick import Sticking
 from tenstack.statics.model import FloatArray, StackModel, evaluate
-from tenstack.statics.solvers import feasible_here
 
 #: Largest move of one step of the fall [rad].
 MAX_STEP = 0.05
