@@ -70,8 +70,8 @@ def test_without_a_sticking_eyelet_nothing_moves():
 def test_a_continuation_where_an_eyelet_sticks_on_the_way_is_differentiated_too():
     """The drive from an equilibrium (FromState, a follow's step) to u: the eyelet that
     sticks on the way where the cable stops sliding through it holds a length that
-    moves with u; one whose stick another eyelet's event set off (a cascade) has no
-    rate from the walk, and the held-state model is what remains."""
+    moves with u; so does one whose stick another eyelet's slip off its cone set off
+    (a cascade: s* moves with that eyelet's cone condition)."""
     problem = Problem(GOOD, "tension", cables=Cables(0.3))
     u0, u = np.array([1.0, 0.5]), np.array([2.05, 2.361])
     start = FromRest(problem)(u0).equilibrium
@@ -82,11 +82,19 @@ def test_a_continuation_where_an_eyelet_sticks_on_the_way_is_differentiated_too(
     exact = friction_jacobian(problem, eq, u, start=(u0, start.friction))
     assert np.abs(exact - fd).max() <= 1e-6 * np.abs(fd).max()
     assert np.abs(friction_jacobian(problem, eq, u) - fd).max() > 5e-3 * np.abs(fd).max()
-    # the cable turned back (2, 0.5 -> 1.7, 0.9, mu = 0.1): the eyelet left stuck at the
-    # end stuck in a cascade, so no rate is claimed (the held-state tangent is used)
+    # the cable turned back (2, 0.5 -> 1.7, 0.9, mu = 0.1): the left tip eyelet left
+    # stuck at the end stuck when the right base slipped in (with the left base and A
+    # plate eyelets, located 3e-9 of the drive apart); the held-state tangent is 4e-3 off
     problem = Problem(GOOD, "tension", cables=Cables(0.1))
     u0, u = np.array([2.0, 0.5]), np.array([1.7, 0.9])
     start = FromRest(problem)(u0).equilibrium
-    eq = FromState(problem, start, u0)(u).equilibrium
-    assert "stick" in eq.friction.states[0]
-    assert held_rates(problem, eq, problem.command(u), (u0, start.friction)) is None
+    f = FromState(problem, start, u0)
+    eq = f(u).equilibrium
+    assert eq.friction.states[0][2] == "stick"
+    fired = [ev for ev in eq.friction.events[len(start.friction.events):]
+             if ev.label in ("left B plate slip-in->stick", "right base stick->slip-in")]
+    assert len(fired) == 2 and fired[0].command == fired[1].command
+    fd = _fd(f, u)
+    exact = friction_jacobian(problem, eq, u, start=(u0, start.friction))
+    assert np.abs(exact - fd).max() <= 1e-6 * np.abs(fd).max()
+    assert np.abs(friction_jacobian(problem, eq, u) - fd).max() > 1e-3 * np.abs(fd).max()

@@ -24,10 +24,15 @@ event for the command s* e_j, with the eyelet still slipping and the
 references of the eyelets stuck before it moving at their own rates (the
 events are walked in order; an eyelet that slips again drops its reference;
 one stuck where the drive starts, s* = 0, or before it, holds a length u does
-not move). The final tangent then moves every held reference at its rate (the
-``refs`` of :func:`~tenstack.statics.friction_rates.friction_tangent`). The tests
-check it by central differences of both maps where one and two eyelets stick
-at the end.
+not move). A stick another eyelet's event set off at the same command (a
+cascade: that eyelet's tension ratio reached its cone's bound and it slipped;
+there the cable had not stopped sliding, d l_e/ds != 0) keeps the second term:
+s* is fixed by the trigger's cone condition g = T_e' - e^(+-mu phi) T_(e'-1) = 0,
+so ds*/du = -g_u/g_s (the implicit function theorem on g). The final tangent
+then moves every held reference at its rate (the ``refs`` of
+:func:`~tenstack.statics.friction_rates.friction_tangent`). The tests check it
+by central differences of both maps where one and two eyelets stick at the end,
+and after a cascade.
 
 Where the walk does not apply the held-state tangent remains, a model of the
 map, not its derivative (the fits of
@@ -35,11 +40,10 @@ map, not its derivative (the fits of
 the residual measured on the map itself), and :func:`held_rates` says so by
 returning None:
 
-* an eyelet still stuck at the end whose stick another eyelet's event set off
-  at the same command (a cascade: there the cable had not stopped sliding,
-  d l_e/ds != 0, and s* is fixed by the other eyelet's condition, the tension
-  ratio reaching the friction cone, which the walk does not differentiate);
-  its rate is NaN and spreads to every later rate it enters;
+* an eyelet still stuck at the end whose stick a group of events at the same
+  command set off without one eyelet leaving its cone there (no single trigger
+  whose cone condition fixes s*); its rate is NaN and spreads to every later
+  rate it enters;
 * length control (its loading path pays the lengthening cables out first, not
   one straight ramp), compliant cables (the held length is a material one,
   :func:`~tenstack.statics.capstan.material`), contacts at the end, and
@@ -58,14 +62,19 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from tenstack.statics.capstan import beyond, chain
+from tenstack.statics.capstan import Eyelets, beyond, chain, wrap_rates
 from tenstack.statics.command import Command
 from tenstack.statics.continuation import rest_pose
 from tenstack.statics.control import ControlMode
 from tenstack.statics.equilibria import state_of
 from tenstack.statics.eyelets import SLIP_IN, SLIP_OUT, EyeletEvent, FrictionState
 from tenstack.statics.friction import FrictionControl, at_pose
-from tenstack.statics.friction_rates import friction_tangent
+from tenstack.statics.friction_rates import (
+    cone_rate,
+    friction_tangent,
+    tangent_rates,
+    tension_rates,
+)
 from tenstack.statics.model import FloatArray, evaluate, joint_angles, load_vector
 from tenstack.statics.results import Equilibrium
 from tenstack.statics.solvers import State
@@ -81,6 +90,11 @@ AT_START = 1e-9
 #: the rate of l_e with the commands: above this the event is not where the sliding
 #: stops (another eyelet's event set it off) and :func:`held_rates` gives up.
 ENVELOPE_RTOL = 1e-5
+#: Eyelet events of one drive located within this of each other in s (its fraction)
+#: are one cascade: the continuation locates each event by its own halvings (the left
+#: base's stick set off by the right base's slip on the unloading ramp of issue 12 was
+#: located 3e-9 before it).
+CASCADE_S = 1e-6
 #: Where a straight drive starts: its command and the eyelet report there.
 Start = tuple[FloatArray, "EyeletReport"]
 
@@ -192,7 +206,9 @@ def held_rates(problem: Problem, eq: Equilibrium, at: Command, start: Start | No
     and the second term is (dl_e/ds) ds*/du = 0: the event's location drops out and
     dl_e^ref/du_j = dl_e/dalpha . d alpha/du_j at s*, the tangent there (with the
     eyelet still slipping, the earlier sticking ones' references moving as found
-    before) for the command s* e_j. The events are walked in order."""
+    before) for the command s* e_j. A cascade (a stick set off by another eyelet
+    slipping off its cone at the same s*) keeps the second term, ds*/du from that
+    eyelet's cone condition (:func:`_stick_rate`). The events are walked in order."""
     m, control = problem.m, problem.driven
     report = eq.friction
     if (problem.mode != "tension" or report is None or eq.constraints
@@ -217,22 +233,33 @@ def held_rates(problem: Problem, eq: Equilibrium, at: Command, start: Start | No
     # d c/ds along the drive (from rest the load is ramped with the cables)
     ramp = Command(d, at.force.copy() if start is None else np.zeros(2),
                    at.moment if start is None else 0.0)
-    for ev in drive:
+    where = [(float(ev.command[k]) - float(u0[k])) / float(d[k]) for ev in drive]
+    groups = _groups(where)
+    before_group: tuple[np.ndarray, dict[tuple[int, int], FloatArray]] = (names, rates)
+    for i, ev in enumerate(drive):
         j, e = (0 if ev.cable == "left" else 1), int(ev.eyelet)
         if ev.before != names[j, e]:
             return None  # not the history this walk rebuilds
+        group = [drive[g] for g in groups[i]]
+        if groups[i][0] == i:
+            before_group = (names.copy(), dict(rates))  # the states where the group fires
         if ev.after == "stick":
             if ev.before not in ("slip-in", "slip-out"):
                 return None
-            s_star = (float(ev.command[k]) - float(u0[k])) / float(d[k])
+            s_star = where[i]
             if s_star <= AT_START:  # stuck where the drive starts: it holds the start's length
                 rates[(j, e)] = np.zeros(2)
-            elif any(o is not ev and o.command == ev.command for o in drive):
-                # set off by another eyelet's event there (a cascade): no rate, which
-                # matters only if it is still held where one is needed (NaN spreads)
-                rates[(j, e)] = np.full(2, np.nan)
             else:
-                rate = _stick_rate(problem, ev, names, rates, s_star, ramp)
+                # set off by another eyelet's event there (a cascade): s* is that
+                # eyelet's, the one that left its cone; no such single trigger: no rate,
+                # which matters only if it is still held where one is needed (NaN spreads)
+                trigger = _trigger(group, ev) if len(group) > 1 else None
+                if len(group) > 1 and trigger is None:
+                    rate: FloatArray | None = np.full(2, np.nan)
+                else:
+                    rate = _stick_rate(problem, ev, *before_group, s_star, ramp, trigger) \
+                        if trigger is not None else \
+                        _stick_rate(problem, ev, names, rates, s_star, ramp)
                 if rate is None:
                     return None
                 rates[(j, e)] = rate
@@ -250,32 +277,85 @@ def held_rates(problem: Problem, eq: Equilibrium, at: Command, start: Start | No
     return out if np.all(np.isfinite(out)) else None
 
 
+def _groups(where: list[float]) -> list[range]:
+    """Per event, the run of events (indices) located at the same s* of the drive to
+    :data:`CASCADE_S` (``where``: the events' s*, in drive order): one cascade."""
+    out: list[range] = []
+    first = 0
+    for i in range(1, len(where) + 1):
+        if i == len(where) or where[i] - where[i - 1] > CASCADE_S:
+            out.extend([range(first, i)] * (i - first))
+            first = i
+    return out
+
+
+def _trigger(group: list[EyeletEvent], ev: EyeletEvent) -> tuple[int, int, int] | None:
+    """The eyelet (j, e, side of its cone) whose slip set off the stick ``ev`` at the same
+    command (the events of ``group``): the one event there of a sticking eyelet that
+    slips, its ratio on the cone's bound (``side`` +1: the upper, slipping out), or
+    None where there is not exactly one."""
+    slips = [o for o in group if o is not ev and o.before == "stick"
+             and o.after in ("slip-in", "slip-out")]
+    if len(slips) != 1:
+        return None
+    o = slips[0]
+    return (0 if o.cable == "left" else 1), int(o.eyelet), 1 if o.after == "slip-out" else -1
+
+
 def _stick_rate(problem: Problem, ev: EyeletEvent, names: np.ndarray,
-                rates: dict[tuple[int, int], FloatArray], s_star: float, ramp: Command
-                ) -> FloatArray | None:
+                rates: dict[tuple[int, int], FloatArray], s_star: float, ramp: Command,
+                trigger: tuple[int, int, int] | None = None) -> FloatArray | None:
     """d l_e^ref/du (2,) of the eyelet that sticks at event ``ev`` (at s* of the drive
     whose command moves at ``ramp``), the states before it ``names`` and the rates of
     the references held there ``rates``: the tangent at the event for the command
-    s* e_j (:func:`held_rates`); NaN where the event is not where the cable stops
-    sliding through the eyelet (d l_e/ds not zero: the implicit function theorem
-    step does not apply), None where the state there is not found."""
+    s* e_j (:func:`held_rates`); None where the state there is not found.
+
+    ``trigger`` (j', e', side): a cascade, the stick set off by eyelet e' of cable j'
+    leaving its cone there. s* is then fixed by that eyelet's cone condition g = T_e' -
+    e^(side mu phi) T_(e'-1) = 0 (:func:`~tenstack.statics.friction_rates.cone_rate`),
+    not by the cable stopping (d l_e/ds != 0), and the term the walk drops stays:
+    by the implicit function theorem on g(alpha(s, u), s, u) = 0, ds*/du = -g_u / g_s,
+    and d l_e^ref/du = dl_e/dalpha (d alpha/du|_s + d alpha/ds ds*/du). Without a
+    trigger, NaN where d l_e/ds is not zero (the step does not apply)."""
     here = _event_state(problem, ev, names)
     if here is None:
         return None
     j, e = (0 if ev.cable == "left" else 1), int(ev.eyelet)
-    grad = here.ev.drho[j] * (np.arange(here.a.shape[0]) >= e)  # d l_e/dalpha
+    n = here.a.shape[0]
+    grad = here.ev.drho[j] * (np.arange(n) >= e)  # d l_e/dalpha
     hj, he = np.nonzero(here.held)
+    ey = problem.driven.ey if isinstance(problem.driven, FrictionControl) else None
+    along = tangent_rates(here, ramp)  # held references: fixed along s
     rate = np.zeros(2)
     for c in (0, 1):
         du = np.zeros(2)
         du[c] = s_star
         prior = np.array([rates[(int(a), int(b))][c] for a, b in zip(hj, he, strict=True)])
-        rate[c] = float(grad @ friction_tangent(here, Command(du, np.zeros(2), 0.0), prior))
-    sliding = float(grad @ friction_tangent(here, ramp))  # held references: fixed along s
+        at_s = tangent_rates(here, Command(du, np.zeros(2), 0.0), prior)
+        da = at_s[:n]
+        if trigger is not None:
+            assert ey is not None
+            g_u = _cone(here, ey, Command(du, np.zeros(2), 0.0), at_s, trigger)
+            g_s = _cone(here, ey, ramp, along, trigger)
+            da = da - along[:n] * (g_u / g_s)
+        rate[c] = float(grad @ da)
+    if trigger is not None:
+        return rate
+    sliding = float(grad @ along[:n])
     if abs(sliding) > ENVELOPE_RTOL * (float(np.abs(rate).sum()) / s_star) * float(
             np.abs(ramp.cables).max()):
         return np.full(2, np.nan)
     return rate
+
+
+def _cone(st: FrictionState, ey: Eyelets, du: Command, sol: FloatArray,
+          trigger: tuple[int, int, int]) -> float:
+    """The rate along ``du`` (the tangent ``sol`` of :func:`tangent_rates` there) of the
+    cone condition of the ``trigger`` eyelet (j, e, side)."""
+    n = st.a.shape[0]
+    j, e, side = trigger
+    dT = tension_rates(st, du, False, sol)
+    return cone_rate(st, ey, du, False, dT, wrap_rates(ey, st.a, sol[:n]), j, e, side)
 
 
 def _event_state(problem: Problem, ev: EyeletEvent, names: np.ndarray

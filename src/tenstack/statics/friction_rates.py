@@ -178,16 +178,26 @@ def consistent(st: FrictionState, ey: Eyelets, du: Command, length: bool,
             return False
     if not stuck:
         return True
-    T, phi, mu = st.pieces, st.chain.phi, ey.mu
     dphi = wrap_rates(ey, st.a, sol[:n])
     for j, e, sign in stuck:
-        t_low = st.lam[j] if e == 0 else T[j, e - 1]
-        dt_low = (0.0 if length else float(du.cables[j])) if e == 0 else float(dT[j, e - 1])
         side = -sign  # +1: the upper bound t_low e^(mu phi) (slipping out), -1: the lower
-        f = float(np.exp(side * mu[j, e] * phi[j, e]))
-        if side * (dT[j, e] - f * (dt_low + t_low * side * mu[j, e] * dphi[j, e])) > floor_t:
+        if side * cone_rate(st, ey, du, length, dT, dphi, j, e, side) > floor_t:
             return False
     return True
+
+
+def cone_rate(st: FrictionState, ey: Eyelets, du: Command, length: bool, dT: FloatArray,
+              dphi: FloatArray, j: int, e: int, side: int) -> float:
+    """The rate of g = T_e - e^(side mu phi) T_(e-1) (T_(-1) the actuator's tension),
+    eyelet e of cable j, along ``du`` (tension and wrap rates ``dT``, ``dphi``): g = 0
+    on the bound of its cone, the upper (``side`` = +1, where it slips out) or the
+    lower (-1, slipping in): the capstan law, :mod:`tenstack.statics.capstan`."""
+    assert st.chain is not None
+    T, phi, mu = st.pieces, st.chain.phi, ey.mu
+    t_low = st.lam[j] if e == 0 else T[j, e - 1]
+    dt_low = (0.0 if length else float(du.cables[j])) if e == 0 else float(dT[j, e - 1])
+    f = float(np.exp(side * mu[j, e] * phi[j, e]))
+    return float(dT[j, e] - f * (dt_low + t_low * side * mu[j, e] * dphi[j, e]))
 
 
 def rate_states(m: StackModel, ey: Eyelets, st: FrictionState, du: Command,
