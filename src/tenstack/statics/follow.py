@@ -41,7 +41,7 @@ from tenstack.model.cables import Cables
 from tenstack.model.stack import Stack
 from tenstack.statics.control import Mode, control_mode
 from tenstack.statics.eyelets import EyeletEvent, EyeletReport
-from tenstack.statics.follow_friction import slip_fit
+from tenstack.statics.follow_friction import centre_band, slip_fit
 from tenstack.statics.inverse import FromState, Problem, Target, solve_commands
 from tenstack.statics.model import FloatArray, load_vector, model
 from tenstack.statics.reach import REACH_RTOL, reach
@@ -254,6 +254,8 @@ def _step(problem: Problem, grid: ReachGrid, eq: Equilibrium, u: FloatArray,
             fit = solve_commands(problem, FromState(problem, eq, u), target, u0, grid.lo,
                                  grid.hi, iterations=STEP_ITERATIONS,
                                  evaluations=STEP_EVALUATIONS, max_step=max_step)
+        if problem.friction:
+            fit = centre_band(problem, eq, u, fit, target, grid.lo, grid.hi, tol)
         ok = fit.error <= tol
         if fit.equilibrium is not None and (ok or halvings >= MAX_HALVINGS
                                             or h <= 2.0 ** -MAX_HALVINGS):

@@ -13,11 +13,24 @@ so that equilibrium is a function of the command alone, smooth, its Jacobian
 exact), the directions of the row before first; a command found there is kept
 only if the drive itself -- the continuation from the row before, its eyelet
 history carried -- lands on the target (:func:`slip_fit`). Tension control.
+
+Inside the dead band the tip does not say the command: while a cable's base
+eyelet sticks, its whole length is held and every actuator tension u_j with
+the base ratio T_0 / u_j inside the cone [e^(-mu phi), e^(mu phi)] gives the
+same equilibrium (its Jacobian column is zero). A fit returns some point of
+the band -- the slip map's answer is its edge, where the eyelet is about to
+slip -- but the next step depends on where: from the edge any move of the
+command the wrong way slips the base at once, and a path that needs the other
+event first is out of reach. :func:`centre_band` moves the command to the
+band's centre u_j = T_0 cosh(mu phi), equally far (in the command) from both
+slip events: the state alone fixes it (not the fit's iterates), and the next
+step can move the cable either way by the most before its base slips.
 """
 
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -31,6 +44,9 @@ from tenstack.statics.results import Equilibrium
 
 #: Newton iterations (and evaluations) of one fit on a :class:`SlipMap`.
 SLIP_ITERATIONS = 12
+#: Drives tried by :func:`centre_band` (the centre, then halfway back to the fit's
+#: command each time) before the fit's command is kept.
+BAND_TRIALS = 3
 
 
 class SlipMap:
@@ -84,3 +100,36 @@ def slip_fit(problem: Problem, eq: Equilibrium, u: FloatArray, target: Target,
         if err <= tol:
             return Fit(fit.u, out.equilibrium, r, err, fit.evaluations + 1, out.events)
     return None
+
+
+def centre_band(problem: Problem, eq: Equilibrium, u: FloatArray, fit: Fit, target: Target,
+                lo: Sequence[float], hi: Sequence[float], tol: float) -> Fit:
+    """``fit`` (a step's fit of the drive from ``eq``, command ``u``) with the command
+    of every taut cable whose base eyelet sticks at its end moved to the centre of its
+    dead band, T_0 cosh(mu phi) (module doc), where the drive from ``eq`` there lands
+    within ``tol`` of ``target`` in the same eyelet states (else halfway back to the
+    fit's command, :data:`BAND_TRIALS` drives at most); ``fit`` itself otherwise."""
+    end = fit.equilibrium
+    control = problem.driven
+    if (problem.mode != "tension" or end is None or end.friction is None
+            or fit.error > tol or not isinstance(control, FrictionControl)):
+        return fit
+    rep = end.friction
+    v = np.array(fit.u, dtype=float)
+    for j in (0, 1):
+        if rep.states[j][0] == "stick":
+            half = float(control.ey.mu[j, 0]) * float(rep.wrap[j, 0])
+            v[j] = min(max(float(rep.pieces[j, 0]) * math.cosh(half), lo[j]), hi[j])
+    drive = FromState(problem, eq, u)
+    for k in range(BAND_TRIALS):
+        if float(np.abs(v - fit.u).max()) <= 1e-12 * max(1.0, float(np.abs(fit.u).max())):
+            break
+        out = drive(v)
+        if out.equilibrium is not None and out.equilibrium.friction is not None \
+                and out.equilibrium.friction.states == rep.states:
+            r = target.residual(out.equilibrium.tip)
+            err = float(np.linalg.norm(r))
+            if err <= tol:
+                return Fit(v, out.equilibrium, r, err, fit.evaluations + k + 1, out.events)
+        v = 0.5 * (v + fit.u)
+    return fit

@@ -42,6 +42,7 @@ from tenstack.statics.continuation import Tracker
 from tenstack.statics.control import ControlMode, Mode, control_mode
 from tenstack.statics.equilibria import equilibrium, finish, state_of
 from tenstack.statics.friction import friction_mode
+from tenstack.statics.friction_band import band_models, stuck_bases
 from tenstack.statics.friction_jacobian import Start, friction_jacobian
 from tenstack.statics.model import FloatArray, StackModel, model
 from tenstack.statics.results import ContactEvent, Equilibrium
@@ -54,6 +55,9 @@ GOAL_RTOL = 1e-13
 STEP_RTOL = 1e-15
 #: Forward evaluations of one fit at most (a command beyond reach is costly to refuse).
 MAX_EVALUATIONS = 40
+#: Forward evaluations of the fit in another branch of a friction drive
+#: (:func:`solve_commands`) at most.
+EXPLORE_EVALUATIONS = 8
 #: Trial steps of one iteration (each halves the trust region) before the fit stops.
 MAX_TRIALS = 12
 
@@ -259,7 +263,7 @@ def solve_commands(problem: Problem, forward: ForwardMap, target: Target,
                    goal: float | None = None, first: Outcome | None = None,
                    iterations: int = MAX_ITERATIONS,
                    evaluations: int = MAX_EVALUATIONS,
-                   max_step: float = math.inf) -> Fit:
+                   max_step: float = math.inf, release: bool = True) -> Fit:
     """Levenberg-Marquardt on r(u) = p(forward(u)) - target within lo <= u <= hi.
 
     Starts with pure Gauss-Newton steps (Newton where the residual is square);
@@ -273,6 +277,13 @@ def solve_commands(problem: Problem, forward: ForwardMap, target: Target,
     until the step fits, before the forward map is asked (a trust region where the
     tip's response to the two commands is nearly one-dimensional and a pure
     Gauss-Newton step along the weak direction would be far too long).
+    A friction drive (:class:`FromState` with eyelet friction) keeps to the order
+    of eyelet events of its start's drive until no step there lowers |r|
+    (:func:`_branch`; ``release`` False: the fit ends there); then a step that does
+    is taken, the dead band of a sticking base eyelet crossed on its one-sided
+    model (:func:`_across_band`), and a step into another branch that does not is
+    followed by that branch's own fit (at most :data:`EXPLORE_EVALUATIONS`), kept if
+    it ends below |r|; the fit then keeps to the branch it went on into.
     """
     m = problem.m
     lo_a, hi_a = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
@@ -289,6 +300,8 @@ def solve_commands(problem: Problem, forward: ForwardMap, target: Target,
     scale = float(max(np.abs(hi_a[np.isfinite(hi_a)]).max(initial=0.0), 1.0))
     damping = 0.0
     refused = ""
+    branch = _branch(forward, eq)
+    released = False
     for _ in range(iterations):
         if err <= goal:
             break
@@ -299,6 +312,10 @@ def solve_commands(problem: Problem, forward: ForwardMap, target: Target,
             # a slack cable is moved from just taut (its Jacobian column's point)
             slack = np.array([j not in eq.active for j in (0, 1)])
             base = np.where(slack, np.minimum(base, eq.lengths), base)
+        if released and branch is None:
+            # no step of the branch descended: where a base eyelet sticks, the way out
+            # of its dead band (the command at the band's edge, the slipping column)
+            J, base = _across_band(problem, forward, eq, u, target, r, J, base)
         g = J.T @ r
         JTJ = J.T @ J
         d = np.diag(JTJ).copy()
@@ -322,16 +339,74 @@ def solve_commands(problem: Problem, forward: ForwardMap, target: Target,
             if new.equilibrium is not None:
                 r_new = target.residual(new.equilibrium.tip)
                 e_new = float(np.linalg.norm(r_new))
-                if e_new < err:
+                there = _branch(forward, new.equilibrium)
+                if e_new < err and (branch is None or there == branch):
                     u, eq, r, err, events = trial, new.equilibrium, r_new, e_new, new.events
+                    if released:  # keep to the branch the descent went on into
+                        branch = there
                     forward = forward.anchored(eq, u)
                     damping = 0.0 if damping <= 1e-6 else damping / 4.0
                     accepted = True
                     break
+                if released and there != _branch(forward, eq) and evals < evaluations:
+                    # another branch, higher at its edge: its own fit from there may
+                    # still descend below |r| (its Jacobian is not this one's)
+                    inner = solve_commands(problem, forward, target, trial, lo, hi, goal,
+                                           new, iterations, min(EXPLORE_EVALUATIONS,
+                                                                evaluations - evals),
+                                           max_step, release=False)
+                    evals += inner.evaluations
+                    if inner.equilibrium is not None and inner.error < err:
+                        u, eq, r, err, events = (inner.u, inner.equilibrium, inner.r,
+                                                 inner.error, inner.events)
+                        branch, damping, accepted = _branch(forward, eq), 0.0, True
+                        break
             damping = 1e-6 if damping == 0.0 else damping * 4.0
         if not accepted:
-            break
+            if branch is None or evals >= evaluations or not release:
+                break
+            # no step in the branch descends: any may
+            branch, damping, released = None, 0.0, True
     return Fit(u, eq, r, err, evals, events, "" if err <= goal else refused)
+
+
+def _across_band(problem: Problem, forward: ForwardMap, eq: Equilibrium, u: FloatArray,
+                 target: Target, r: FloatArray, J: FloatArray, base: FloatArray
+                 ) -> tuple[FloatArray, FloatArray]:
+    """The model (J, base) of the step out of the dead bands at ``eq``
+    (:func:`~tenstack.statics.friction_band.band_models`): of the ways out whose
+    Gauss-Newton step leaves each band the way its column slips (up past the edge
+    where the base slips in, down where it slips out), the shortest; ``J``, ``base``
+    where there is none."""
+    best: tuple[float, FloatArray, FloatArray] | None = None
+    for signs, at, jac in band_models(problem, eq, u, _drive_start(forward)):
+        rows = target.rows(jac)
+        step = np.linalg.lstsq(rows, -r, rcond=None)[0]
+        moves = [float(step[j]) * sd for j, sd in zip(stuck_bases(problem, eq), signs,
+                                                       strict=True)]
+        size = float(np.abs(at + step - u).max())
+        if all(mv >= 0.0 for mv in moves) and np.all(np.isfinite(step)) and (
+                best is None or size < best[0]):
+            best = (size, rows, at)
+    return (J, base) if best is None else (best[1], best[2])
+
+
+def _branch(forward: ForwardMap, eq: Equilibrium) -> tuple[tuple[str, int, str, str], ...] | None:
+    """The branch of a friction drive (:class:`FromState`) that ``eq`` ends on: the
+    order of its eyelet events since the drive's start (None: any map without one).
+
+    The drive map is continuous but only piecewise smooth in u: it kinks where the
+    order of the events on the straight drive changes, and each order is a smooth
+    piece with its own Jacobian. A fit keeps to the piece of its first command (the
+    predictor's) while a step there descends (:func:`solve_commands`): a step into
+    another piece that happens to lower |r| leads to that piece's nearest point,
+    not to the target the first piece reaches (issue 12's unloading path)."""
+    if not (isinstance(forward, FromState) and forward.problem.friction
+            and forward.start.friction is not None and eq.friction is not None):
+        return None
+    known = len(forward.start.friction.events)
+    return tuple((ev.cable, int(ev.eyelet), ev.before, ev.after)
+                 for ev in eq.friction.events[known:])
 
 
 def _drive_start(forward: ForwardMap) -> Start | None:

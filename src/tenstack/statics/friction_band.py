@@ -1,0 +1,95 @@
+"""The dead band of a cable whose base eyelet sticks, and the one-sided model across it.
+
+While the base eyelet of cable j sticks, the whole length of the cable is held
+and its actuator tension u_j acts only on the piece before that eyelet (on the
+base): every u_j with the base ratio T_0 / u_j inside the cone
+[e^(-mu phi), e^(mu phi)] (capstan law, :mod:`tenstack.statics.capstan`) gives the
+same equilibrium, so the drive map's column for u_j is zero there. The band's
+edges (:func:`band`) are u_j = T_0 e^(-mu phi), where the base starts slipping
+out, and T_0 e^(mu phi), where it slips in.
+
+A fit whose target needs that cable to move cannot see the way out of the band
+with a zero column. :func:`band_models` gives the model of the map beyond it:
+the command moved to the band's edge (the tip stays), and the Jacobian of the
+state there with the base eyelet slipping the way that edge lets it
+(:func:`~tenstack.statics.friction_rates.friction_tangent`, the references the
+other sticking eyelets hold moving at
+:func:`~tenstack.statics.friction_jacobian.held_rates`): one-sided, as a slack
+cable's loading column is (:func:`~tenstack.statics.friction_jacobian.friction_jacobian`),
+a model the fits of :func:`~tenstack.statics.inverse.solve_commands` test on the
+map itself. Tension control.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from tenstack.statics.command import Command
+from tenstack.statics.equilibria import state_of
+from tenstack.statics.eyelets import SLIP_IN, SLIP_OUT, EyeletReport
+from tenstack.statics.friction import FrictionControl, at_pose
+from tenstack.statics.friction_jacobian import Start, held_rates
+from tenstack.statics.friction_rates import friction_tangent
+from tenstack.statics.model import FloatArray
+from tenstack.statics.results import Equilibrium
+
+if TYPE_CHECKING:
+    from tenstack.statics.inverse import Problem
+
+
+def band(report: EyeletReport, mu: float, j: int) -> tuple[float, float]:
+    """The dead band (low, high) of cable ``j``'s command while its base eyelet (friction
+    coefficient ``mu``) sticks: T_0 e^(-mu phi), T_0 e^(mu phi) (module doc)."""
+    t0, half = float(report.pieces[j, 0]), mu * float(report.wrap[j, 0])
+    return t0 * math.exp(-half), t0 * math.exp(half)
+
+
+def stuck_bases(problem: Problem, eq: Equilibrium) -> list[int]:
+    """The cables whose base eyelet sticks at ``eq`` (tension control; else none)."""
+    if problem.mode != "tension" or eq.friction is None:
+        return []
+    return [j for j in (0, 1) if eq.friction.states[j][0] == "stick"]
+
+
+def band_models(problem: Problem, eq: Equilibrium, u: FloatArray, start: Start | None
+                ) -> list[tuple[tuple[int, ...], FloatArray, FloatArray]]:
+    """For every way out of the dead bands at ``eq`` (command ``u``; ``start`` the drive's,
+    as for :func:`~tenstack.statics.friction_jacobian.held_rates`): the slip sign of each
+    stuck base (:func:`stuck_bases`, in order), the command at those edges and the
+    model's d(x, y, theta)/du (3, 2) there (module doc). Empty where no base sticks or
+    a state at an edge is not found."""
+    control, m = problem.driven, problem.m
+    stuck = stuck_bases(problem, eq)
+    if not stuck or not isinstance(control, FrictionControl) or eq.friction is None:
+        return []
+    report = eq.friction
+    at = problem.command(np.array(u, dtype=float))
+    st = control.resume(m, state_of(m, eq), report, at)
+    refs = held_rates(problem, eq, at, start)
+    hj, he = np.nonzero(st.held)
+    out = []
+    for signs in itertools.product((SLIP_IN, SLIP_OUT), repeat=len(stuck)):
+        base = np.array(u, dtype=float)
+        held, sign = st.held.copy(), st.sign.copy()
+        for j, sd in zip(stuck, signs, strict=True):
+            low, high = band(report, float(control.ey.mu[j, 0]), j)
+            base[j] = high if sd == SLIP_IN else low
+            held[j, 0], sign[j, 0] = False, sd
+        keep = np.array([bool(held[a, b]) for a, b in zip(hj, he, strict=True)], bool)
+        try:
+            fs = at_pose(m, control.ey, state_of(m, eq), held, sign, sign[:, 0].copy(),
+                         problem.command(base), False, report.pieces, report.events)
+        except ValueError:
+            continue
+        jac = np.zeros((3, 2))
+        for c in (0, 1):
+            du = np.zeros(2)
+            du[c] = 1.0
+            r = None if refs is None else refs[keep, c]
+            jac[:, c] = fs.ev.jac @ friction_tangent(fs, Command(du, np.zeros(2), 0.0), r)
+        out.append((tuple(int(s) for s in signs), base, jac))
+    return out
