@@ -30,7 +30,6 @@ step can move the cable either way by the most before its base slips.
 from __future__ import annotations
 
 import itertools
-import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -38,6 +37,7 @@ import numpy as np
 from tenstack.statics.equilibria import finish, state_of
 from tenstack.statics.eyelets import SLIP_IN, SLIP_OUT
 from tenstack.statics.friction import FrictionControl, at_pose
+from tenstack.statics.friction_band import band, dead_bands
 from tenstack.statics.inverse import Fit, FromState, Outcome, Problem, Target, solve_commands
 from tenstack.statics.model import FloatArray
 from tenstack.statics.results import Equilibrium
@@ -105,21 +105,21 @@ def slip_fit(problem: Problem, eq: Equilibrium, u: FloatArray, target: Target,
 def centre_band(problem: Problem, eq: Equilibrium, u: FloatArray, fit: Fit, target: Target,
                 lo: Sequence[float], hi: Sequence[float], tol: float) -> Fit:
     """``fit`` (a step's fit of the drive from ``eq``, command ``u``) with the command
-    of every taut cable whose base eyelet sticks at its end moved to the centre of its
-    dead band, T_0 cosh(mu phi) (module doc), where the drive from ``eq`` there lands
+    of every cable in a dead band at its end
+    (:func:`~tenstack.statics.friction_band.dead_bands`) moved to the band's centre,
+    T_0 cosh(mu phi) (module doc), where the drive from ``eq`` there lands
     within ``tol`` of ``target`` in the same eyelet states (else halfway back to the
     fit's command, :data:`BAND_TRIALS` drives at most); ``fit`` itself otherwise."""
     end = fit.equilibrium
     control = problem.driven
-    if (problem.mode != "tension" or end is None or end.friction is None
-            or fit.error > tol or not isinstance(control, FrictionControl)):
+    if (end is None or end.friction is None or eq.friction is None or fit.error > tol
+            or not isinstance(control, FrictionControl)):
         return fit
     rep = end.friction
     v = np.array(fit.u, dtype=float)
-    for j in (0, 1):
-        if rep.states[j][0] == "stick":
-            half = float(control.ey.mu[j, 0]) * float(rep.wrap[j, 0])
-            v[j] = min(max(float(rep.pieces[j, 0]) * math.cosh(half), lo[j]), hi[j])
+    for j in dead_bands(problem, end, fit.u, (u, eq.friction)):
+        low, high = band(rep, float(control.ey.mu[j, 0]), j)
+        v[j] = min(max(0.5 * (low + high), lo[j]), hi[j])
     drive = FromState(problem, eq, u)
     for k in range(BAND_TRIALS):
         if float(np.abs(v - fit.u).max()) <= 1e-12 * max(1.0, float(np.abs(fit.u).max())):

@@ -48,22 +48,38 @@ def band(report: EyeletReport, mu: float, j: int) -> tuple[float, float]:
     return t0 * math.exp(-half), t0 * math.exp(half)
 
 
-def stuck_bases(problem: Problem, eq: Equilibrium) -> list[int]:
-    """The cables whose base eyelet sticks at ``eq`` (tension control; else none)."""
+def dead_bands(problem: Problem, eq: Equilibrium, u: FloatArray, start: Start | None
+               ) -> list[int]:
+    """The cables in a dead band at ``eq`` (command ``u``) of the drive from ``start``
+    (tension control; else none): the base eyelet sticks and the length it holds does
+    not move with the command (it stuck where the drive starts, or before:
+    :func:`~tenstack.statics.friction_jacobian.held_rates` gives it rate 0). A base
+    that stuck on the way holds a length that moves with u (its stick's s* does), and
+    its column is not zero."""
     if problem.mode != "tension" or eq.friction is None:
         return []
-    return [j for j in (0, 1) if eq.friction.states[j][0] == "stick"]
+    stuck = [j for j in (0, 1) if eq.friction.states[j][0] == "stick"]
+    if not stuck:
+        return []
+    refs = held_rates(problem, eq, problem.command(np.array(u, dtype=float)), start)
+    if refs is None:
+        return []
+    held = np.array(eq.friction.states) == "stick"
+    rows = {(int(a), int(b)): k for k, (a, b) in enumerate(zip(*np.nonzero(held),
+                                                                strict=True))}
+    return [j for j in stuck if not np.any(refs[rows[(j, 0)]])]
 
 
 def band_models(problem: Problem, eq: Equilibrium, u: FloatArray, start: Start | None
-                ) -> list[tuple[tuple[int, ...], FloatArray, FloatArray]]:
+                ) -> list[tuple[list[int], tuple[int, ...], FloatArray, FloatArray]]:
     """For every way out of the dead bands at ``eq`` (command ``u``; ``start`` the drive's,
-    as for :func:`~tenstack.statics.friction_jacobian.held_rates`): the slip sign of each
-    stuck base (:func:`stuck_bases`, in order), the command at those edges and the
-    model's d(x, y, theta)/du (3, 2) there (module doc). Empty where no base sticks or
-    a state at an edge is not found."""
+    as for :func:`~tenstack.statics.friction_jacobian.held_rates`): the cables in a dead
+    band (:func:`dead_bands`, in order), the slip sign of each one's base, the command
+    at those edges and the
+    model's d(x, y, theta)/du (3, 2) there (module doc). Empty where no cable is in a
+    dead band; a way whose state at the edges is not found is left out."""
     control, m = problem.driven, problem.m
-    stuck = stuck_bases(problem, eq)
+    stuck = dead_bands(problem, eq, u, start)
     if not stuck or not isinstance(control, FrictionControl) or eq.friction is None:
         return []
     report = eq.friction
@@ -91,5 +107,5 @@ def band_models(problem: Problem, eq: Equilibrium, u: FloatArray, start: Start |
             du[c] = 1.0
             r = None if refs is None else refs[keep, c]
             jac[:, c] = fs.ev.jac @ friction_tangent(fs, Command(du, np.zeros(2), 0.0), r)
-        out.append((tuple(int(s) for s in signs), base, jac))
+        out.append((stuck, tuple(int(s) for s in signs), base, jac))
     return out

@@ -42,7 +42,7 @@ from tenstack.statics.continuation import Tracker
 from tenstack.statics.control import ControlMode, Mode, control_mode
 from tenstack.statics.equilibria import equilibrium, finish, state_of
 from tenstack.statics.friction import friction_mode
-from tenstack.statics.friction_band import band_models, stuck_bases
+from tenstack.statics.friction_band import band_models
 from tenstack.statics.friction_jacobian import Start, friction_jacobian
 from tenstack.statics.model import FloatArray, StackModel, model
 from tenstack.statics.results import ContactEvent, Equilibrium
@@ -379,11 +379,10 @@ def _across_band(problem: Problem, forward: ForwardMap, eq: Equilibrium, u: Floa
     where the base slips in, down where it slips out), the shortest; ``J``, ``base``
     where there is none."""
     best: tuple[float, FloatArray, FloatArray] | None = None
-    for signs, at, jac in band_models(problem, eq, u, _drive_start(forward)):
+    for stuck, signs, at, jac in band_models(problem, eq, u, _drive_start(forward)):
         rows = target.rows(jac)
         step = np.linalg.lstsq(rows, -r, rcond=None)[0]
-        moves = [float(step[j]) * sd for j, sd in zip(stuck_bases(problem, eq), signs,
-                                                       strict=True)]
+        moves = [float(step[j]) * sd for j, sd in zip(stuck, signs, strict=True)]
         size = float(np.abs(at + step - u).max())
         if all(mv >= 0.0 for mv in moves) and np.all(np.isfinite(step)) and (
                 best is None or size < best[0]):
@@ -400,8 +399,11 @@ def _branch(forward: ForwardMap, eq: Equilibrium) -> tuple[tuple[str, int, str, 
     piece with its own Jacobian. A fit keeps to the piece of its first command (the
     predictor's) while a step there descends (:func:`solve_commands`): a step into
     another piece that happens to lower |r| leads to that piece's nearest point,
-    not to the target the first piece reaches (issue 12's unloading path)."""
+    not to the target the first piece reaches (issue 12's unloading path). Tension
+    control (in length control a winch holds each taut cable's base, and the paths
+    of its tests are followed without this)."""
     if not (isinstance(forward, FromState) and forward.problem.friction
+            and forward.problem.mode == "tension"
             and forward.start.friction is not None and eq.friction is not None):
         return None
     known = len(forward.start.friction.events)
