@@ -30,9 +30,9 @@ import numpy as np
 
 from tenstack.statics.command import Command
 from tenstack.statics.equilibria import state_of
-from tenstack.statics.eyelets import SLIP_IN, SLIP_OUT, EyeletReport
+from tenstack.statics.eyelets import SLIP_IN, SLIP_OUT, EyeletReport, FrictionState
 from tenstack.statics.friction import FrictionControl, at_pose
-from tenstack.statics.friction_jacobian import Start, held_rates
+from tenstack.statics.friction_jacobian import Start, held_rates, set_off
 from tenstack.statics.friction_rates import friction_tangent
 from tenstack.statics.model import FloatArray
 from tenstack.statics.results import Equilibrium
@@ -51,23 +51,16 @@ def band(report: EyeletReport, mu: float, j: int) -> tuple[float, float]:
 def dead_bands(problem: Problem, eq: Equilibrium, u: FloatArray, start: Start | None
                ) -> list[int]:
     """The cables in a dead band at ``eq`` (command ``u``) of the drive from ``start``
-    (tension control; else none): the base eyelet sticks and the length it holds does
-    not move with the command (it stuck where the drive starts, or before:
-    :func:`~tenstack.statics.friction_jacobian.held_rates` gives it rate 0). A base
-    that stuck on the way holds a length that moves with u (its stick's s* does), and
-    its column is not zero."""
-    if problem.mode != "tension" or eq.friction is None:
+    (tension control; else none): the base eyelet sticks, held since the drive's start
+    or stuck where the cable stopped sliding through it. Not one whose stick another
+    eyelet's slip set off on the way (a cascade,
+    :func:`~tenstack.statics.friction_jacobian.set_off`): the length it holds moves with
+    s*, which moves with the command, and its column is not zero."""
+    if problem.mode != "tension" or eq.friction is None or start is None:
         return []
     stuck = [j for j in (0, 1) if eq.friction.states[j][0] == "stick"]
-    if not stuck:
-        return []
-    refs = held_rates(problem, eq, problem.command(np.array(u, dtype=float)), start)
-    if refs is None:
-        return []
-    held = np.array(eq.friction.states) == "stick"
-    rows = {(int(a), int(b)): k for k, (a, b) in enumerate(zip(*np.nonzero(held),
-                                                                strict=True))}
-    return [j for j in stuck if not np.any(refs[rows[(j, 0)]])]
+    cascade = set_off(eq.friction, u, start) if stuck else set()
+    return [j for j in stuck if (j, 0) not in cascade]
 
 
 def band_models(problem: Problem, eq: Equilibrium, u: FloatArray, start: Start | None
@@ -85,6 +78,8 @@ def band_models(problem: Problem, eq: Equilibrium, u: FloatArray, start: Start |
     report = eq.friction
     at = problem.command(np.array(u, dtype=float))
     st = control.resume(m, state_of(m, eq), report, at)
+    if not isinstance(st, FrictionState):
+        return []
     refs = held_rates(problem, eq, at, start)
     hj, he = np.nonzero(st.held)
     out = []

@@ -67,7 +67,7 @@ from tenstack.statics.command import Command
 from tenstack.statics.continuation import rest_pose
 from tenstack.statics.control import ControlMode
 from tenstack.statics.equilibria import state_of
-from tenstack.statics.eyelets import SLIP_IN, SLIP_OUT, EyeletEvent, FrictionState
+from tenstack.statics.eyelets import SLIP_IN, SLIP_OUT, EyeletEvent, EyeletReport, FrictionState
 from tenstack.statics.friction import FrictionControl, at_pose
 from tenstack.statics.friction_rates import (
     cone_rate,
@@ -80,7 +80,6 @@ from tenstack.statics.results import Equilibrium
 from tenstack.statics.solvers import State
 
 if TYPE_CHECKING:
-    from tenstack.statics.eyelets import EyeletReport
     from tenstack.statics.inverse import Problem
 
 #: A stick event at s* <= AT_START of the drive is where it starts: the length held is
@@ -275,6 +274,25 @@ def held_rates(problem: Problem, eq: Equilibrium, at: Command, start: Start | No
     out = np.array([rates[(int(a), int(b))] for a, b in zip(hj, he, strict=True)]
                    ).reshape(-1, 2)
     return out if np.all(np.isfinite(out)) else None
+
+
+def set_off(report: EyeletReport, u: FloatArray, start: Start) -> set[tuple[int, int]]:
+    """The eyelets (j, e) whose last stick on the straight drive from ``start`` to command
+    ``u`` (eyelet report ``report`` at its end) another eyelet's slip off its cone set
+    off at the same s* (a cascade, :func:`held_rates`)."""
+    u0 = np.asarray(start[0], dtype=float)
+    drive = report.events[len(start[1].events):]
+    d = np.asarray(u, dtype=float)[:2] - u0
+    k = int(np.argmax(np.abs(d)))
+    if not drive or d[k] == 0.0:
+        return set()
+    groups = _groups([(float(ev.command[k]) - float(u0[k])) / float(d[k]) for ev in drive])
+    last: dict[tuple[int, int], bool] = {}
+    for i, ev in enumerate(drive):
+        if ev.after == "stick":
+            last[((0 if ev.cable == "left" else 1), int(ev.eyelet))] = \
+                _trigger([drive[g] for g in groups[i]], ev) is not None
+    return {key for key, cascade in last.items() if cascade}
 
 
 def _groups(where: list[float]) -> list[range]:
