@@ -25,7 +25,13 @@ slip, the lengths the sticking ones hold, the history:
 that stick on the step's way hold moving with the command,
 :func:`~tenstack.statics.friction_jacobian.held_rates`). Each row reports its
 eyelet states and the eyelet events (stick and slip changes) on the way to it; a
-path followed back shows the friction's hysteresis in the commands.
+path followed back shows the friction's hysteresis in the commands. Where a cable's
+base eyelet sticks, a range of its command (the dead band) gives the same tip: the
+step keeps the band's centre (:func:`~tenstack.statics.follow_friction.centre_band`),
+not the edge a fit may stop at, from which the next step could not go the other way;
+the fit keeps to the order of eyelet events its predictor's drive has while it
+descends there (:func:`~tenstack.statics.inverse.solve_commands`): the drive map is
+only piecewise smooth (issue 12's unloading path).
 """
 
 from __future__ import annotations

@@ -38,7 +38,7 @@ from tenstack.statics.model import FloatArray
 from tenstack.statics.results import Equilibrium
 
 if TYPE_CHECKING:
-    from tenstack.statics.inverse import Problem
+    from tenstack.statics.inverse import Problem, Target
 
 
 def band(report: EyeletReport, mu: float, j: int) -> tuple[float, float]:
@@ -104,3 +104,41 @@ def band_models(problem: Problem, eq: Equilibrium, u: FloatArray, start: Start |
             jac[:, c] = fs.ev.jac @ friction_tangent(fs, Command(du, np.zeros(2), 0.0), r)
         out.append((stuck, tuple(int(s) for s in signs), base, jac))
     return out
+
+
+def across_band(problem: Problem, eq: Equilibrium, u: FloatArray, start: Start | None,
+                target: Target, r: FloatArray) -> tuple[FloatArray, FloatArray] | None:
+    """The model (residual rows of the Jacobian, command to step from) of a fit's step
+    out of the dead bands at ``eq`` (:func:`band_models`; ``r`` the residual there): of
+    the ways out whose Gauss-Newton step leaves each band the way its column slips (up
+    past the edge where the base slips in, down where it slips out), the shortest; None
+    where there is none."""
+    best: tuple[float, FloatArray, FloatArray] | None = None
+    for stuck, signs, at, jac in band_models(problem, eq, u, start):
+        rows = target.rows(jac)
+        step = np.linalg.lstsq(rows, -r, rcond=None)[0]
+        moves = [float(step[j]) * sd for j, sd in zip(stuck, signs, strict=True)]
+        size = float(np.abs(at + step - u).max())
+        if all(mv >= 0.0 for mv in moves) and np.all(np.isfinite(step)) and (
+                best is None or size < best[0]):
+            best = (size, rows, at)
+    return None if best is None else (best[1], best[2])
+
+
+def event_order(start: EyeletReport, end: EyeletReport) -> tuple[tuple[str, int, str, str], ...]:
+    """The branch of a drive from the equilibrium of report ``start`` that ends at
+    ``end``: the order of its eyelet events since the start (cable, eyelet, before,
+    after).
+
+    The drive map is continuous but only piecewise smooth in u: it kinks where the
+    order of the events on the straight drive changes, and each order is a smooth
+    piece with its own Jacobian. A fit keeps to the piece of its first command (the
+    predictor's) while a step there descends
+    (:func:`~tenstack.statics.inverse.solve_commands`): a step into another piece that
+    happens to lower |r| leads to that piece's nearest point, not to the target the
+    first piece reaches (issue 12's unloading path: from the edge of the right base's
+    dead band, or hopping to the left slipping on with the right base stuck). Tension
+    control: in length control a winch holds each taut cable's base, and its paths are
+    followed as before."""
+    return tuple((ev.cable, int(ev.eyelet), ev.before, ev.after)
+                 for ev in end.events[len(start.events):])

@@ -42,7 +42,7 @@ from tenstack.statics.continuation import Tracker
 from tenstack.statics.control import ControlMode, Mode, control_mode
 from tenstack.statics.equilibria import equilibrium, finish, state_of
 from tenstack.statics.friction import friction_mode
-from tenstack.statics.friction_band import band_models
+from tenstack.statics.friction_band import across_band, event_order
 from tenstack.statics.friction_jacobian import Start, friction_jacobian
 from tenstack.statics.model import FloatArray, StackModel, model
 from tenstack.statics.results import ContactEvent, Equilibrium
@@ -279,10 +279,12 @@ def solve_commands(problem: Problem, forward: ForwardMap, target: Target,
     Gauss-Newton step along the weak direction would be far too long).
     A friction drive (:class:`FromState` with eyelet friction) keeps to the order
     of eyelet events of its start's drive until no step there lowers |r|
-    (:func:`_branch`; ``release`` False: the fit ends there); then a step that does
-    is taken, the dead band of a sticking base eyelet crossed on its one-sided
-    model (:func:`_across_band`), and a step into another branch that does not is
-    followed by that branch's own fit (at most :data:`EXPLORE_EVALUATIONS`), kept if
+    (:func:`~tenstack.statics.friction_band.event_order`; ``release`` False: the fit
+    ends there); then a step that does is taken, the dead band of a sticking base
+    eyelet crossed on its one-sided model
+    (:func:`~tenstack.statics.friction_band.across_band`), and a step into another
+    branch that does not is followed by that branch's own fit (at most
+    :data:`EXPLORE_EVALUATIONS`), kept if
     it ends below |r|; the fit then keeps to the branch it went on into.
     """
     m = problem.m
@@ -315,7 +317,8 @@ def solve_commands(problem: Problem, forward: ForwardMap, target: Target,
         if released and branch is None:
             # no step of the branch descended: where a base eyelet sticks, the way out
             # of its dead band (the command at the band's edge, the slipping column)
-            J, base = _across_band(problem, forward, eq, u, target, r, J, base)
+            J, base = across_band(problem, eq, u, _drive_start(forward), target, r) \
+                or (J, base)
         g = J.T @ r
         JTJ = J.T @ J
         d = np.diag(JTJ).copy()
@@ -370,45 +373,14 @@ def solve_commands(problem: Problem, forward: ForwardMap, target: Target,
     return Fit(u, eq, r, err, evals, events, "" if err <= goal else refused)
 
 
-def _across_band(problem: Problem, forward: ForwardMap, eq: Equilibrium, u: FloatArray,
-                 target: Target, r: FloatArray, J: FloatArray, base: FloatArray
-                 ) -> tuple[FloatArray, FloatArray]:
-    """The model (J, base) of the step out of the dead bands at ``eq``
-    (:func:`~tenstack.statics.friction_band.band_models`): of the ways out whose
-    Gauss-Newton step leaves each band the way its column slips (up past the edge
-    where the base slips in, down where it slips out), the shortest; ``J``, ``base``
-    where there is none."""
-    best: tuple[float, FloatArray, FloatArray] | None = None
-    for stuck, signs, at, jac in band_models(problem, eq, u, _drive_start(forward)):
-        rows = target.rows(jac)
-        step = np.linalg.lstsq(rows, -r, rcond=None)[0]
-        moves = [float(step[j]) * sd for j, sd in zip(stuck, signs, strict=True)]
-        size = float(np.abs(at + step - u).max())
-        if all(mv >= 0.0 for mv in moves) and np.all(np.isfinite(step)) and (
-                best is None or size < best[0]):
-            best = (size, rows, at)
-    return (J, base) if best is None else (best[1], best[2])
-
-
 def _branch(forward: ForwardMap, eq: Equilibrium) -> tuple[tuple[str, int, str, str], ...] | None:
-    """The branch of a friction drive (:class:`FromState`) that ``eq`` ends on: the
-    order of its eyelet events since the drive's start (None: any map without one).
-
-    The drive map is continuous but only piecewise smooth in u: it kinks where the
-    order of the events on the straight drive changes, and each order is a smooth
-    piece with its own Jacobian. A fit keeps to the piece of its first command (the
-    predictor's) while a step there descends (:func:`solve_commands`): a step into
-    another piece that happens to lower |r| leads to that piece's nearest point,
-    not to the target the first piece reaches (issue 12's unloading path). Tension
-    control (in length control a winch holds each taut cable's base, and the paths
-    of its tests are followed without this)."""
+    """The branch of a friction drive (:class:`FromState`, tension control) that ``eq``
+    ends on (:func:`~tenstack.statics.friction_band.event_order`); None: any other map."""
     if not (isinstance(forward, FromState) and forward.problem.friction
             and forward.problem.mode == "tension"
             and forward.start.friction is not None and eq.friction is not None):
         return None
-    known = len(forward.start.friction.events)
-    return tuple((ev.cable, int(ev.eyelet), ev.before, ev.after)
-                 for ev in eq.friction.events[known:])
+    return event_order(forward.start.friction, eq.friction)
 
 
 def _drive_start(forward: ForwardMap) -> Start | None:

@@ -14,9 +14,9 @@ an eyelet changes state on the path (slips, sticks, a cable goes slack).
    events on the loading path make them move (tension control:
    :func:`~tenstack.statics.friction_jacobian.held_rates`): the map's
    derivative wherever it is smooth (a slipping eyelet keeps the capstan ratio
-   whatever the path) and the walk of the stick events applies; in length
-   control, or for an eyelet whose stick another's event set off, a model of
-   the map (:mod:`tenstack.statics.friction_jacobian`). The Levenberg-Marquardt of
+   whatever the path) and the walk of the stick events applies (a stick another
+   eyelet's slip set off included); in length control a model of the map
+   (:mod:`tenstack.statics.friction_jacobian`). The Levenberg-Marquardt of
    :func:`~tenstack.statics.inverse.solve_commands` accepts only steps that
    reduce the residual measured on the map;
 2. tension control: seeded by every command the frictionless reach
