@@ -70,8 +70,7 @@ def test_without_a_sticking_eyelet_nothing_moves():
 def test_a_continuation_where_an_eyelet_sticks_on_the_way_is_differentiated_too():
     """The drive from an equilibrium (FromState, a follow's step) to u: the eyelet that
     sticks on the way where the cable stops sliding through it holds a length that
-    moves with u; so does one whose stick another eyelet's slip off its cone set off
-    (a cascade: s* moves with that eyelet's cone condition)."""
+    moves with u."""
     problem = Problem(GOOD, "tension", cables=Cables(0.3))
     u0, u = np.array([1.0, 0.5]), np.array([2.05, 2.361])
     start = FromRest(problem)(u0).equilibrium
@@ -82,6 +81,13 @@ def test_a_continuation_where_an_eyelet_sticks_on_the_way_is_differentiated_too(
     exact = friction_jacobian(problem, eq, u, start=(u0, start.friction))
     assert np.abs(exact - fd).max() <= 1e-6 * np.abs(fd).max()
     assert np.abs(friction_jacobian(problem, eq, u) - fd).max() > 5e-3 * np.abs(fd).max()
+
+
+@pytest.mark.slow  # five continuations through the eyelets, two seconds each
+def test_a_stick_set_off_by_another_eyelets_slip_is_differentiated_too():
+    """A cascade: the stick another eyelet's slip off its cone set off holds a length
+    that moves with u through s*, which moves with that eyelet's cone condition
+    (ds*/du = -g_u/g_s; issue 12)."""
     # the cable turned back (2, 0.5 -> 1.7, 0.9, mu = 0.1): the left tip eyelet left
     # stuck at the end stuck when the right base slipped in (with the left base and A
     # plate eyelets, located 3e-9 of the drive apart); the held-state tangent is 4e-3 off
