@@ -58,6 +58,9 @@ MAX_EVALUATIONS = 40
 #: Forward evaluations of the fit in another branch of a friction drive
 #: (:func:`solve_commands`) at most.
 EXPLORE_EVALUATIONS = 8
+#: Descending trial steps out of a friction drive's branch in one iteration (each
+#: shorter) after which no step in the branch is taken to descend (:func:`solve_commands`).
+BRANCH_TRIALS = 2
 #: Trial steps of one iteration (each halves the trust region) before the fit stops.
 MAX_TRIALS = 12
 
@@ -323,7 +326,7 @@ def solve_commands(problem: Problem, forward: ForwardMap, target: Target,
         JTJ = J.T @ J
         d = np.diag(JTJ).copy()
         d = np.where(d > 0, d, 1e-12 * (float(d.max(initial=0.0)) + 1e-300))
-        accepted = False
+        accepted, outside = False, 0
         for _trial in range(MAX_TRIALS):
             if evals >= evaluations:
                 break
@@ -343,6 +346,10 @@ def solve_commands(problem: Problem, forward: ForwardMap, target: Target,
                 r_new = target.residual(new.equilibrium.tip)
                 e_new = float(np.linalg.norm(r_new))
                 there = _branch(forward, new.equilibrium)
+                if e_new < err and branch is not None and there != branch:
+                    outside += 1  # it descends, out of the branch: shorter ones may not
+                    if outside >= BRANCH_TRIALS:
+                        break  # the branch ends where the descent starts
                 if e_new < err and (branch is None or there == branch):
                     u, eq, r, err, events = trial, new.equilibrium, r_new, e_new, new.events
                     if released:  # keep to the branch the descent went on into
