@@ -25,7 +25,13 @@ slip, the lengths the sticking ones hold, the history:
 that stick on the step's way hold moving with the command,
 :func:`~tenstack.statics.friction_jacobian.held_rates`). Each row reports its
 eyelet states and the eyelet events (stick and slip changes) on the way to it; a
-path followed back shows the friction's hysteresis in the commands.
+path followed back shows the friction's hysteresis in the commands. Where a cable's
+base eyelet sticks, a range of its command (the dead band) gives the same tip: the
+step keeps the band's centre (:func:`~tenstack.statics.follow_friction.centre_band`),
+not the edge a fit may stop at, from which the next step could not go the other way;
+the fit keeps to the order of eyelet events its predictor's drive has while it
+descends there (:func:`~tenstack.statics.inverse.solve_commands`): the drive map is
+only piecewise smooth (issue 12's unloading path).
 """
 
 from __future__ import annotations
@@ -41,7 +47,7 @@ from tenstack.model.cables import Cables
 from tenstack.model.stack import Stack
 from tenstack.statics.control import Mode, control_mode
 from tenstack.statics.eyelets import EyeletEvent, EyeletReport
-from tenstack.statics.follow_friction import slip_fit
+from tenstack.statics.follow_friction import centre_band, slip_fit
 from tenstack.statics.inverse import FromState, Problem, Target, solve_commands
 from tenstack.statics.model import FloatArray, load_vector, model
 from tenstack.statics.reach import REACH_RTOL, reach
@@ -254,6 +260,8 @@ def _step(problem: Problem, grid: ReachGrid, eq: Equilibrium, u: FloatArray,
             fit = solve_commands(problem, FromState(problem, eq, u), target, u0, grid.lo,
                                  grid.hi, iterations=STEP_ITERATIONS,
                                  evaluations=STEP_EVALUATIONS, max_step=max_step)
+        if problem.friction:
+            fit = centre_band(problem, eq, u, fit, target, grid.lo, grid.hi, tol)
         ok = fit.error <= tol
         if fit.equilibrium is not None and (ok or halvings >= MAX_HALVINGS
                                             or h <= 2.0 ** -MAX_HALVINGS):

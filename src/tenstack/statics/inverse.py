@@ -42,6 +42,7 @@ from tenstack.statics.continuation import Tracker
 from tenstack.statics.control import ControlMode, Mode, control_mode
 from tenstack.statics.equilibria import equilibrium, finish, state_of
 from tenstack.statics.friction import friction_mode
+from tenstack.statics.friction_band import across_band, event_order
 from tenstack.statics.friction_jacobian import Start, friction_jacobian
 from tenstack.statics.model import FloatArray, StackModel, model
 from tenstack.statics.results import ContactEvent, Equilibrium
@@ -54,6 +55,12 @@ GOAL_RTOL = 1e-13
 STEP_RTOL = 1e-15
 #: Forward evaluations of one fit at most (a command beyond reach is costly to refuse).
 MAX_EVALUATIONS = 40
+#: Forward evaluations of the fit in another branch of a friction drive
+#: (:func:`solve_commands`) at most.
+EXPLORE_EVALUATIONS = 8
+#: Descending trial steps out of a friction drive's branch in one iteration (each
+#: shorter) after which no step in the branch is taken to descend (:func:`solve_commands`).
+BRANCH_TRIALS = 2
 #: Trial steps of one iteration (each halves the trust region) before the fit stops.
 MAX_TRIALS = 12
 
@@ -259,7 +266,7 @@ def solve_commands(problem: Problem, forward: ForwardMap, target: Target,
                    goal: float | None = None, first: Outcome | None = None,
                    iterations: int = MAX_ITERATIONS,
                    evaluations: int = MAX_EVALUATIONS,
-                   max_step: float = math.inf) -> Fit:
+                   max_step: float = math.inf, release: bool = True) -> Fit:
     """Levenberg-Marquardt on r(u) = p(forward(u)) - target within lo <= u <= hi.
 
     Starts with pure Gauss-Newton steps (Newton where the residual is square);
@@ -273,6 +280,15 @@ def solve_commands(problem: Problem, forward: ForwardMap, target: Target,
     until the step fits, before the forward map is asked (a trust region where the
     tip's response to the two commands is nearly one-dimensional and a pure
     Gauss-Newton step along the weak direction would be far too long).
+    A friction drive (:class:`FromState` with eyelet friction) keeps to the order
+    of eyelet events of its start's drive until no step there lowers |r|
+    (:func:`~tenstack.statics.friction_band.event_order`; ``release`` False: the fit
+    ends there); then a step that does is taken, the dead band of a sticking base
+    eyelet crossed on its one-sided model
+    (:func:`~tenstack.statics.friction_band.across_band`), and a step into another
+    branch that does not is followed by that branch's own fit (at most
+    :data:`EXPLORE_EVALUATIONS`), kept if
+    it ends below |r|; the fit then keeps to the branch it went on into.
     """
     m = problem.m
     lo_a, hi_a = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
@@ -289,6 +305,8 @@ def solve_commands(problem: Problem, forward: ForwardMap, target: Target,
     scale = float(max(np.abs(hi_a[np.isfinite(hi_a)]).max(initial=0.0), 1.0))
     damping = 0.0
     refused = ""
+    branch = _branch(forward, eq)
+    released = False
     for _ in range(iterations):
         if err <= goal:
             break
@@ -299,11 +317,16 @@ def solve_commands(problem: Problem, forward: ForwardMap, target: Target,
             # a slack cable is moved from just taut (its Jacobian column's point)
             slack = np.array([j not in eq.active for j in (0, 1)])
             base = np.where(slack, np.minimum(base, eq.lengths), base)
+        if released and branch is None:
+            # no step of the branch descended: where a base eyelet sticks, the way out
+            # of its dead band (the command at the band's edge, the slipping column)
+            J, base = across_band(problem, eq, u, _drive_start(forward), target, r) \
+                or (J, base)
         g = J.T @ r
         JTJ = J.T @ J
         d = np.diag(JTJ).copy()
         d = np.where(d > 0, d, 1e-12 * (float(d.max(initial=0.0)) + 1e-300))
-        accepted = False
+        accepted, outside = False, 0
         for _trial in range(MAX_TRIALS):
             if evals >= evaluations:
                 break
@@ -322,16 +345,49 @@ def solve_commands(problem: Problem, forward: ForwardMap, target: Target,
             if new.equilibrium is not None:
                 r_new = target.residual(new.equilibrium.tip)
                 e_new = float(np.linalg.norm(r_new))
-                if e_new < err:
+                there = _branch(forward, new.equilibrium)
+                if e_new < err and branch is not None and there != branch:
+                    outside += 1  # it descends, out of the branch: shorter ones may not
+                    if outside >= BRANCH_TRIALS:
+                        break  # the branch ends where the descent starts
+                if e_new < err and (branch is None or there == branch):
                     u, eq, r, err, events = trial, new.equilibrium, r_new, e_new, new.events
+                    if released:  # keep to the branch the descent went on into
+                        branch = there
                     forward = forward.anchored(eq, u)
                     damping = 0.0 if damping <= 1e-6 else damping / 4.0
                     accepted = True
                     break
+                if released and there != _branch(forward, eq) and evals < evaluations:
+                    # another branch, higher at its edge: its own fit from there may
+                    # still descend below |r| (its Jacobian is not this one's)
+                    inner = solve_commands(problem, forward, target, trial, lo, hi, goal,
+                                           new, iterations, min(EXPLORE_EVALUATIONS,
+                                                                evaluations - evals),
+                                           max_step, release=False)
+                    evals += inner.evaluations
+                    if inner.equilibrium is not None and inner.error < err:
+                        u, eq, r, err, events = (inner.u, inner.equilibrium, inner.r,
+                                                 inner.error, inner.events)
+                        branch, damping, accepted = _branch(forward, eq), 0.0, True
+                        break
             damping = 1e-6 if damping == 0.0 else damping * 4.0
         if not accepted:
-            break
+            if branch is None or evals >= evaluations or not release:
+                break
+            # no step in the branch descends: any may
+            branch, damping, released = None, 0.0, True
     return Fit(u, eq, r, err, evals, events, "" if err <= goal else refused)
+
+
+def _branch(forward: ForwardMap, eq: Equilibrium) -> tuple[tuple[str, int, str, str], ...] | None:
+    """The branch of a friction drive (:class:`FromState`, tension control) that ``eq``
+    ends on (:func:`~tenstack.statics.friction_band.event_order`); None: any other map."""
+    if not (isinstance(forward, FromState) and forward.problem.friction
+            and forward.problem.mode == "tension"
+            and forward.start.friction is not None and eq.friction is not None):
+        return None
+    return event_order(forward.start.friction, eq.friction)
 
 
 def _drive_start(forward: ForwardMap) -> Start | None:
