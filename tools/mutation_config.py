@@ -43,8 +43,8 @@ STATICS = {
 }
 OPTIMIZE = {
     "only_mutate": ["src/tenstack/design/optimize.py"],
-    "tests": ["tests/test_mutation_kills_optimize.py", "tests/test_optimize.py",
-              "tests/test_tie_break.py"],
+    "tests": ["tests/test_mutation_kills_optimize.py", "tests/test_mutation_kills_search.py",
+              "tests/test_optimize.py", "tests/test_tie_break.py"],
 }
 GROUPS: dict[str, dict[str, list[str]]] = {"statics": STATICS, "optimize": OPTIMIZE}
 KERNEL_JIT = '@numba.njit(cache=True, nogil=True, error_model="numpy")\ndef _kernel('

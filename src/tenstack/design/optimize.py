@@ -140,7 +140,7 @@ def _scored_chunks(space: DesignSpace, chunk_size: int, objective: str,
 
 
 def _check(objective: str, target: float | None, tol: float, chunk_size: int,
-           springs: Springs | None = None, clearance: float = 0.0) -> None:
+           springs: Springs | None, clearance: float) -> None:
     if objective not in OBJECTIVES:
         raise ValueError(f"objective must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
     if not (math.isfinite(clearance) and clearance >= 0):
@@ -244,9 +244,10 @@ def grid_search(space: DesignSpace, objective: str = "alpha_sing", *,
         if progress is not None:
             progress(done, total)
     if not math.isfinite(best):
-        why = ("no design has alpha_sing within the workspace tolerance of the target"
-               if objective == "energy" else "empty design space")
-        return GridResult(False, why, objective, space, done, tolerance=tol_,
+        # only the energy objective leaves designs out (a space is never empty, every
+        # design's alpha_sing and usable range are finite)
+        return GridResult(False, "no design has alpha_sing within the workspace tolerance "
+                          "of the target", objective, space, done, tolerance=tol_,
                           tie_break=rule, target=target, clearance=clearance)
     flat = np.concatenate(cand_idx)
     scores = np.concatenate(cand_score)
@@ -342,9 +343,12 @@ def global_search(space: DesignSpace, objective: str = "alpha_sing", *,
 
     The same objective as :func:`grid_search` but over the continuum: every
     non-fixed axis becomes a bounded variable (open bounds are moved inwards by
-    1e-9 of the width), fixed axes and links are kept. ``energy`` adds a
-    penalty for leaving the workspace tolerance. An independent check of the
-    grid: it does not see the grid points.
+    1e-9 of the width), fixed axes and links are kept. ``energy`` minimises
+    E_t + 1e6 * miss * (1 + E_t), miss = max(|alpha_sing - target| - workspace_tol, 0):
+    E_t inside the workspace tolerance, and outside it a penalty that outweighs
+    E_t at every scale. Defaults: seed 0, 300 generations of 20 designs per free
+    axis, scipy's relative tolerance 1e-10. An independent check of the grid: it
+    does not see the grid points.
     """
     springs = Springs() if springs is None else springs
     if objective not in ("alpha_sing", "energy", "usable_range"):
