@@ -87,3 +87,41 @@ def test_critical_load_is_the_same_whatever_the_ramp_and_the_step_past_it_is_an_
     for crit in (ref, short):
         assert crit.after is None or (crit.after.success and crit.after.tip_force[1] < 0)
 
+
+
+def test_kkt_guess_is_exact_at_a_solution_and_takes_cables_near_their_commands():
+    """Length control's descent hands SLSQP's answer to the active-set Newton with the
+    cables near their commands taken as taut and their least-squares tensions: at a
+    solution that guess is the solution's own (the first cable taut with the solved
+    tension, the other slack); a cable counts as taut within 1e-7 of the design's size
+    of its command, not beyond."""
+    from tenstack.statics.solvers import TAUT_RTOL, State, kkt_guess, minimise_length
+
+    latch = Stack.regular(Segment(0.6, 0.25, 0.7, 1.0, 0.5), 3,
+                          springs=Springs(free_length_ratio=0.8))
+    m, zero3 = model(latch), np.zeros(3)
+    home = evaluate(m, zero3, np.zeros(2), zero3).lengths
+    cmd = home + np.array([-0.3, 1.0])
+    r = minimise_length(m, np.array([-0.5, 0.5, 1.0]), cmd, zero3)
+    assert isinstance(r, State) and r.active == (0,) and r.lam[0] > 0.1
+    act, lam = kkt_guess(m, r.a, cmd, zero3)
+    assert act == (0,) and lam[1] == 0.0
+    assert lam[0] == pytest.approx(r.lam[0], rel=1e-9)
+    assert m.size > 5                                   # so 1e-7 * size is not 1e-7 / size
+    for off, taut in ((0.5, True), (1.5, False)):
+        moved = cmd + np.array([off * TAUT_RTOL * m.size, 0.0])
+        assert kkt_guess(m, r.a, moved, zero3)[0] == ((0,) if taut else ())
+    both = evaluate(m, r.a, np.zeros(2), zero3).lengths  # both cables at their lengths
+    assert kkt_guess(m, r.a, both, zero3)[0] == (0, 1)
+
+
+def test_the_pose_past_a_critical_load_near_max_load_is_at_max_load():
+    """The pose after the loss of stability is taken STEP_PAST tolerances beyond it, but
+    never beyond max_load: here the critical load lies 2e-6 (relative) below max_load,
+    closer than the 4e-6 step past it at rtol = 1e-6."""
+    ref = statics.critical_load(GOOD, tensions=(0.3, 0.0))     # to 1e-12 x its max_load
+    top = ref.load / (1 - 2e-6)
+    near = statics.critical_load(GOOD, tensions=(0.3, 0.0), max_load=top, rtol=1e-6)
+    assert near.success and near.after is not None
+    assert near.load == pytest.approx(ref.load, rel=1e-6)
+    assert near.after.tip_force == (0.0, -top)

@@ -259,17 +259,30 @@ def minimise_length(m: StackModel, a0: FloatArray, cmd: FloatArray, load: FloatA
     x = np.asarray(res.x)
     if not in_range(x):
         return _unreachable(res)
-    ev = evaluate(m, x, zero, load)
-    act = tuple(j for j in (0, 1) if ev.lengths[j] > cmd[j] - 1e-7 * m.size)
-    lam = np.zeros(2)
-    if act:
-        JA = ev.drho[list(act)]
-        sol = np.linalg.lstsq(JA.T, -ev.grad, rcond=None)[0]
-        lam[list(act)] = sol
+    act, lam = kkt_guess(m, x, cmd, load)
     st = solve_active_set(m, x, lam, act, cmd, load)
     if isinstance(st, State) and not in_range(st.a):
         return _FOLDS_FLAT
     return st
+
+
+#: A cable this close to its command (relative to the design's size) is taken as taut
+#: where SLSQP stops: SLSQP meets its constraints to about ftol, not to rounding.
+TAUT_RTOL = 1e-7
+
+
+def kkt_guess(m: StackModel, x: FloatArray, cmd: FloatArray,
+              load: FloatArray) -> tuple[tuple[int, ...], FloatArray]:
+    """The active set and tensions the active-set Newton starts from at SLSQP's answer
+    ``x``: the cables within :data:`TAUT_RTOL` of the design's size of their commands,
+    their tensions the least-squares multipliers of stationarity,
+    grad Pi + sum_j T_j grad rho_j = 0 (the others 0). Exact at a solution."""
+    ev = evaluate(m, x, np.zeros(2), load)
+    act = tuple(j for j in (0, 1) if ev.lengths[j] > cmd[j] - TAUT_RTOL * m.size)
+    lam = np.zeros(2)
+    if act:
+        lam[list(act)] = np.linalg.lstsq(ev.drho[list(act)].T, -ev.grad, rcond=None)[0]
+    return act, lam
 
 
 #: SLSQP's exit modes that say no pose meets the cables' constraints: 4, its linearised
