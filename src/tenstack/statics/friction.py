@@ -51,6 +51,7 @@ from tenstack.statics.eyelets import (
     EyeletReport,
     FrictionState,
     Setting,
+    eyelet_events,
     eyelet_states,
     newton_friction,
 )
@@ -154,8 +155,24 @@ class FrictionControl(ControlMode):
     def fall(self, m: StackModel, st: State, a0: FloatArray, u: Command,
              hint: FloatArray | None) -> Solved:
         """The snap-through: a descent with ``st``'s piece tensions frozen, then the
-        equilibrium with every eyelet slipping the way its cable moved (module docstring)."""
+        equilibrium with every eyelet slipping the way its cable moved (module docstring).
+
+        The landing is settled from trial states (every eyelet slipping, or the fall's
+        own stick states), not from ``st``'s: its eyelet events are taken against the
+        states before the fall, so the history stays a chain, each event's ``before``
+        the state last logged (an eyelet that sticks before and after logs none; a
+        log of "slip-in -> stick" for an eyelet stuck all along made
+        :func:`~tenstack.statics.friction_jacobian.held_rates` give up, issue 12's
+        way back)."""
         fs = self.friction_state(m, st, u)
+        landed = self._fall(m, fs, a0, u)
+        if isinstance(landed, FrictionState):
+            return replace(landed, history=fs.history + eyelet_events(
+                m, fs, landed, landed.winch, u))
+        return landed
+
+    def _fall(self, m: StackModel, fs: FrictionState, a0: FloatArray, u: Command) -> Solved:
+        """:meth:`fall` from ``fs``, the landing's history as settled."""
         if not self.length or self.ey.compliance:
             # not a descent of Pi: the forces are no gradient (tenstack.statics.friction_fall);
             # a compliant cable in length control falls with the tensions its stretch gives
