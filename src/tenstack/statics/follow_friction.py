@@ -82,6 +82,13 @@ def slip_fit(problem: Problem, eq: Equilibrium, u: FloatArray, target: Target,
     ``target``, found on the slip maps (module doc), or None."""
     if problem.mode != "tension" or eq.friction is None:
         return None
+    here = target.residual(eq.tip)
+    if float(np.linalg.norm(here)) <= 1e-2 * tol:
+        # the row's start is on the target already (a path point repeated while a
+        # reversed cable sticks): the command stays; a slip map's answer would be the
+        # far edge of the dead band, and the next step's predictor a command change
+        # divided by a tip move of ~1e-13 (issue 12's way back)
+        return Fit(np.array(u, dtype=float), eq, here, float(np.linalg.norm(here)), 0)
     now = tuple(SLIP_OUT if s[0] == "slip-out" else SLIP_IN for s in eq.friction.states)
     options = sorted(itertools.product((SLIP_IN, SLIP_OUT), repeat=2),
                      key=lambda s: (s != now, s))
