@@ -14,7 +14,7 @@ from tenstack.model.segment import Segment
 from tenstack.model.stack import Stack
 from tenstack.statics import trajectory
 from tenstack.statics.follow import follow_path
-from tenstack.statics.follow_friction import centre_band
+from tenstack.statics.follow_friction import centre_band, slip_fit
 from tenstack.statics.friction_band import band, dead_bands
 from tenstack.statics.inverse import Fit, FromRest, FromState, Problem, Target, solve_commands
 from tenstack.statics.model import model
@@ -87,6 +87,19 @@ def test_the_fit_keeps_to_its_branch_and_crosses_the_dead_band(ramp):
     known = len(row1.friction.events)
     order = [ev.label for ev in fit.equilibrium.friction.events[known:]]
     assert order == ["left base slip-in->stick", "right base stick->slip-in"]
+
+
+def test_a_point_repeated_where_the_cable_sticks_keeps_its_command(ramp):
+    """Row 1's start sits on its own tip inside the dead band: the fit keeps the command
+    (a slip map would move the right cable to the band's far edge for no tip motion, and
+    the next step's predictor divide that change by a tip move of ~1e-13)."""
+    start, _ = ramp
+    row1 = FromState(PROBLEM, start, RAMP[0])(RAMP[1]).equilibrium
+    assert row1.friction.states[1][0] == "stick"
+    fit = slip_fit(PROBLEM, row1, RAMP[1], Target(tuple(row1.tip[:2]), 1.0), (0.0, 0.0),
+                   (10.0, 10.0), TOL)
+    assert fit is not None and fit.evaluations == 0 and fit.equilibrium is row1
+    assert np.array_equal(fit.u, RAMP[1]) and fit.error == 0.0
 
 
 @pytest.mark.slow  # the reach from rest and two steps through the eyelets

@@ -37,3 +37,26 @@ def test_a_cable_going_taut_under_friction_is_a_typed_failure():
     eq = statics.equilibrium(stack, lengths=lengths, cables=Cables(0.1))
     assert not eq.success and "a cable going taut under friction" in eq.reason
     assert "\n" not in eq.reason
+
+
+def test_every_eyelet_event_starts_from_the_state_last_logged():
+    """An eyelet's history is a chain: each event's ``before`` is the ``after`` of its
+    previous one. The latching head loaded past its fold falls; its landing was settled
+    from trial states, so an eyelet stuck before and after logged "slip-in -> stick"
+    with no slip before it, and the friction Jacobian of a follow gave up there
+    (issue 12's way back)."""
+    latch = Stack.regular(Segment(0.6, 0.25, 0.7, 1.0, 0.5), 3)
+    up = np.linspace(0.1, 0.25, 16)
+    path = np.column_stack([np.concatenate([up, up[::-1]]),
+                            np.concatenate([np.zeros(16), np.linspace(0.0, 0.1, 16)])])
+    tr = statics.trajectory(latch, path, cables=Cables(0.3))
+    assert tr.success
+    events = tr.friction[-1].events
+    assert len(events) > 6
+    last = {(e.cable, e.eyelet): "slack" for e in events}  # from rest: every cable slack
+    for e in events:
+        assert e.before == last[(e.cable, e.eyelet)], e.label
+        last[(e.cable, e.eyelet)] = e.after
+    final = tr.friction[-1].states
+    for (cable, eyelet), state in last.items():
+        assert final[("left", "right").index(cable)][eyelet] == state
