@@ -64,6 +64,18 @@ def test_the_optimum_is_the_certified_value_of_the_best_design():
     top = Segment(*(float(x[i]) for x in arrays))
     r = grid_search(WIDE, tol=0.3)
     assert r.best_value == alpha_sing_certified(top)
+    # WIDE's optimal set holds hundreds of designs at pi/2 (h1 = 0); off h1 = 0 the
+    # first of the set in grid order (0.98 rad) is not the best (1.28 rad)
+    off = DesignSpace((Axis("h1", 0.3, 1, 8), Axis("h2", 0.2, 2, 8), Axis.fixed("l1", 1.0),
+                       Axis("lambda", 0.2, 1, 8)), ("h3=h1", "l2=lambda*l1"))
+    arrays_off, a_off = _every(off)
+    best = Segment(*(float(x[int(np.argmax(a_off))]) for x in arrays_off))
+    first = Segment(*(float(x[int(np.flatnonzero(a_off >= a_off.max() - 0.3)[0])])
+                      for x in arrays_off))
+    r_off = grid_search(off, tol=0.3)
+    assert r_off.optimal_count > 1
+    assert r_off.best_value == alpha_sing_certified(best)
+    assert r_off.best_value > alpha_sing_certified(first) + 0.2
     # the clearance belongs to the usable range: an alpha_sing search ignores it
     assert grid_search(WIDE, tol=0.3, clearance=0.3).best_value == r.best_value
     # a design whose range the bodies cut short at clearance 0.2: its optimum is the
@@ -92,10 +104,13 @@ def test_the_optimal_sets_scores_are_the_objective_of_its_rows(objective):
     assert r.target == kw.get("target") and r.clearance == 0.01
 
 
-def test_energy_re_pruning_keeps_a_relative_tolerance_across_chunks():
+@pytest.mark.parametrize("target, wtol", [(1.0, 0.15), (1.2, 0.3)])
+def test_energy_re_pruning_keeps_a_relative_tolerance_across_chunks(target, wtol):
     """Chunks of 3: the best improves chunk after chunk, and the candidates kept before
-    are re-pruned each time at E_min (1 + tol), not at E_min + tol."""
-    springs, target, wtol, tol = Springs(6.0, 2.0, 0.5), 1.0, 0.15, 0.1
+    are re-pruned each time at E_min (1 + tol), not at E_min + tol. At (1.2, 0.3) a
+    design of the second chunk is within E_min (1 + tol) of the best (chunk 9, E_min =
+    5.44 > 1) but not within E_min + tol: an absolute re-pruning would drop it."""
+    springs, tol = Springs(6.0, 2.0, 0.5), 0.1
     arrays, a = _every(SPACE)
     et = total_energy_for(arrays, a, springs)
     feasible = np.abs(a - target) <= wtol
