@@ -87,8 +87,15 @@ if TYPE_CHECKING:
 AT_START = 1e-9
 #: The cable's sliding rate through an eyelet where it sticks, d l_e/ds, relative to
 #: the rate of l_e with the commands: above this the event is not where the sliding
-#: stops (another eyelet's event set it off) and :func:`held_rates` gives up.
-ENVELOPE_RTOL = 1e-5
+#: stops (another eyelet's event set it off) and :func:`held_rates` gives up. The ratio
+#: bounds the relative error of the rate the dropped term (d l_e/ds) ds*/du could make;
+#: a cascade's cable slides at a ratio of order one. Not 1e-5: the continuation finds a
+#: stick from the rates at a step's start (the return mapping's trial states), so the
+#: event is located at the first step starting past the stop, to that step's length,
+#: and the cable still slides a little there (issue 12's way back, row 14: located at
+#: s = 43/256 of the drive, ratio 1.05e-5; the held-state model used instead was
+#: singular there and the follow's fit stalled 7.7e-6 off the point).
+ENVELOPE_RTOL = 1e-3
 #: Eyelet events of one drive located within this of each other in s (its fraction)
 #: are one cascade: the continuation locates each event by its own halvings (the left
 #: base's stick set off by the right base's slip on the unloading ramp of issue 12 was

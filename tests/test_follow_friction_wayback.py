@@ -1,0 +1,63 @@
+"""Issue 12's way back: a path through eyelets with friction loaded, unloaded and
+loaded again (the three-segment head at mu = 0.1). Where the loading starts again
+the follow's row 13 sits with every eyelet slipping (left in, right out) at about
+(1.5734, 0.1446) N, after a step that lowered both commands; row 14 needs both raised,
+the left A and B plates sticking on the way. Row 14 was followed 2.1e-4 off (and rows
+15, 16 too) though the straight drive from row 13 reaches it to 1e-15: the predictor,
+the last step's command change extrapolated, left the right cable slack, and where the
+fit started from the row's own command its Jacobian was the held-state model (the A
+plate's stick, located by the continuation a step past where its cable stops, was
+taken for a cascade)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tenstack.model.cables import Cables
+from tenstack.model.segment import Segment
+from tenstack.model.stack import Stack
+from tenstack.statics.friction_jacobian import friction_jacobian, held_rates
+from tenstack.statics.inverse import FromRest, FromState, Problem
+from tenstack.statics.model import model
+from tenstack.statics.reach import REACH_RTOL
+
+GOOD = Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3)
+CABLES = Cables(0.1)
+PROBLEM = Problem(GOOD, "tension", cables=CABLES)
+TOL = REACH_RTOL * model(GOOD).size
+#: the follow's row 13: every eyelet slips, so the state is the loading one from rest
+ROW13 = np.array([1.57341972, 0.14457568])
+#: the command that reaches row 14 from it, and one 7.7e-6 short (where the fit stalled)
+ROW14 = np.array([1.7804825, 0.3339299])
+STALL = np.array([1.78013117, 0.33353094])
+
+
+@pytest.fixture(scope="module")
+def row13():
+    start = FromRest(PROBLEM)(ROW13).equilibrium
+    assert start.friction.states == (("slip-in",) * 3, ("slip-out",) * 3)
+    return start
+
+
+def _fd(f, u, h=1e-7):
+    return np.column_stack([(f(u + h * e).equilibrium.tip - f(u - h * e).equilibrium.tip)
+                            / (2 * h) for e in np.eye(2)])
+
+
+def test_a_stick_located_a_step_past_the_stop_keeps_its_rate(row13):
+    """The drive to STALL sticks the left B plate where it starts and the A plate on
+    the way, located a step past where the cable stops (it still slides there at
+    ~1e-5 of the scale): its held length's rate is the envelope's, and the Jacobian
+    the map's (the held-state model is singular here)."""
+    drive = FromState(PROBLEM, row13, ROW13)
+    eq = drive(STALL).equilibrium
+    start = (ROW13, row13.friction)
+    order = [ev.label for ev in eq.friction.events[len(row13.friction.events):]]
+    assert order == ["left B plate slip-in->stick", "left A plate slip-in->stick"]
+    assert held_rates(PROBLEM, eq, PROBLEM.command(STALL), start) is not None
+    fd = _fd(drive, STALL)
+    exact = friction_jacobian(PROBLEM, eq, STALL, start=start)
+    assert np.abs(exact - fd).max() <= 1e-5 * np.abs(fd).max()
+    held = friction_jacobian(PROBLEM, eq, STALL)
+    assert abs(np.linalg.det(held[:2])) < 1e-3 * abs(np.linalg.det(fd[:2]))
