@@ -17,10 +17,13 @@ import pytest
 from tenstack.model.cables import Cables
 from tenstack.model.segment import Segment
 from tenstack.model.stack import Stack
+from tenstack.statics import trajectory
+from tenstack.statics.follow import _Pace, _step, follow_path
 from tenstack.statics.friction_jacobian import friction_jacobian, held_rates
 from tenstack.statics.inverse import FromRest, FromState, Problem
 from tenstack.statics.model import model
 from tenstack.statics.reach import REACH_RTOL
+from tenstack.statics.reach_grid import reach_grid
 
 GOOD = Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3)
 CABLES = Cables(0.1)
@@ -61,3 +64,33 @@ def test_a_stick_located_a_step_past_the_stop_keeps_its_rate(row13):
     assert np.abs(exact - fd).max() <= 1e-5 * np.abs(fd).max()
     held = friction_jacobian(PROBLEM, eq, STALL)
     assert abs(np.linalg.det(held[:2])) < 1e-3 * abs(np.linalg.det(fd[:2]))
+
+
+def test_a_step_the_path_turns_back_on_is_fitted_from_its_start(row13):
+    """Row 14 from row 13 with the predictor of the step before (both commands going
+    down, per unit of path length): the step reaches the point, from the row's start."""
+    target = FromState(PROBLEM, row13, ROW13)(ROW14).equilibrium.tip[:2]
+    grid = reach_grid(GOOD, "tension", points=6)
+    pace = _Pace(np.array([-1.53, -4.54]), 1e-3 * grid.max_tension)
+    step = _step(PROBLEM, grid, row13, ROW13, row13.tip[:2], target, TOL, False, pace)
+    assert step.equilibrium is not None
+    assert np.linalg.norm(step.equilibrium.tip[:2] - target) <= TOL
+    assert np.abs(step.u - ROW14).max() < 1e-5
+    # the next step's predictor goes the way this one went: up
+    assert pace.rate is not None and np.all(pace.rate > 0)
+
+
+@pytest.mark.slow  # seventeen rows through the eyelets
+def test_the_way_back_is_followed_within_1e6():
+    """Issue 12's acceptance on the way back: loading (4 rows), unloading (7), loading
+    again (6); rows 14-16 were 2.1e-4, 1.9e-4 and 2.1e-3 off."""
+    down = np.linspace([2.0, 0.5], [1.66, 0.4], 7)
+    up = np.linspace([1.66, 0.4], [2.0, 0.5], 7)[1:]
+    cmds = np.vstack([np.linspace([0.3, 0.0], [2.0, 0.5], 5)[:-1], down, up])
+    drawn = trajectory(GOOD, cmds, cables=CABLES)
+    assert drawn.success
+    res = follow_path(GOOD, drawn.tips[:, :2], grid=reach_grid(GOOD, "tension", points=6),
+                      cables=CABLES)
+    assert res.success and res.max_distance <= 1e-6
+    assert not [e for e in res.events if e.kind not in ("eyelet",)]
+    assert np.all(res.stable) and np.all(res.feasible)

@@ -31,7 +31,9 @@ step keeps the band's centre (:func:`~tenstack.statics.follow_friction.centre_ba
 not the edge a fit may stop at, from which the next step could not go the other way;
 the fit keeps to the order of eyelet events its predictor's drive has while it
 descends there (:func:`~tenstack.statics.inverse.solve_commands`): the drive map is
-only piecewise smooth (issue 12's unloading path).
+only piecewise smooth (issue 12's unloading path). The fit starts from the last step's
+command change extrapolated (the predictor) and, where that falls short, from the row's
+own command: a path through the eyelets may turn the commands back (issue 12's way back).
 """
 
 from __future__ import annotations
@@ -48,7 +50,7 @@ from tenstack.model.stack import Stack
 from tenstack.statics.control import Mode, control_mode
 from tenstack.statics.eyelets import EyeletEvent, EyeletReport
 from tenstack.statics.follow_friction import centre_band, slip_fit
-from tenstack.statics.inverse import FromState, Problem, Target, solve_commands
+from tenstack.statics.inverse import Fit, FromState, Outcome, Problem, Target, solve_commands
 from tenstack.statics.model import FloatArray, load_vector, model
 from tenstack.statics.reach import REACH_RTOL, reach
 from tenstack.statics.reach_friction import reach_with_friction
@@ -260,6 +262,8 @@ def _step(problem: Problem, grid: ReachGrid, eq: Equilibrium, u: FloatArray,
             fit = solve_commands(problem, FromState(problem, eq, u), target, u0, grid.lo,
                                  grid.hi, iterations=STEP_ITERATIONS,
                                  evaluations=STEP_EVALUATIONS, max_step=max_step)
+            if problem.friction and fit.error > tol and np.any(u0 != u):
+                fit = _from_start(problem, eq, u, target, grid, max_step, fit)
         if problem.friction:
             fit = centre_band(problem, eq, u, fit, target, grid.lo, grid.hi, tol)
         ok = fit.error <= tol
@@ -281,6 +285,20 @@ def _step(problem: Problem, grid: ReachGrid, eq: Equilibrium, u: FloatArray,
         halvings += 1
     pace.rate = rate
     return _Step(u, eq, tuple(contacts), why)
+
+
+def _from_start(problem: Problem, eq: Equilibrium, u: FloatArray, target: Target,
+                grid: ReachGrid, max_step: float, fit: Fit) -> Fit:
+    """The fit from the step's own start ``u`` where the one from the predictor fell short
+    (``fit``), the better of the two. The predictor extrapolates the last step's command
+    change, which a path through the eyelets may have to reverse: on issue 12's way back
+    the row before went down in both commands, the predictor left the right cable
+    slack (no equilibrium), and the halvings' zigzag of short drives ended 2.1e-4 off a
+    point the straight drive from the row's start reaches to 1e-15."""
+    again = solve_commands(problem, FromState(problem, eq, u), target, u, grid.lo, grid.hi,
+                           first=Outcome(eq), iterations=STEP_ITERATIONS,
+                           evaluations=STEP_EVALUATIONS, max_step=max_step)
+    return again if again.equilibrium is not None and again.error < fit.error else fit
 
 
 @dataclass
