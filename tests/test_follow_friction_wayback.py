@@ -18,7 +18,9 @@ from tenstack.model.cables import Cables
 from tenstack.model.segment import Segment
 from tenstack.model.stack import Stack
 from tenstack.statics import trajectory
+from tenstack.statics.continuation import MAX_ROUNDS
 from tenstack.statics.follow import _Pace, _step, follow_path
+from tenstack.statics.follow_friction import SLIP_DRIVE_ROUNDS
 from tenstack.statics.friction_jacobian import friction_jacobian, held_rates
 from tenstack.statics.inverse import FromRest, FromState, Problem
 from tenstack.statics.model import model
@@ -94,3 +96,13 @@ def test_the_way_back_is_followed_within_1e6():
     assert res.success and res.max_distance <= 1e-6
     assert not [e for e in res.events if e.kind not in ("eyelet",)]
     assert np.all(res.stable) and np.all(res.feasible)
+
+
+def test_the_drive_checking_a_slip_maps_answer_is_bounded(row13):
+    """A drive given a round budget ends with the continuation's typed failure there:
+    the check of a slip map's answer (row 10 of the way back crept for 5000 steps, 75 s,
+    to fail) gives up after SLIP_DRIVE_ROUNDS."""
+    out = FromState(PROBLEM, row13, ROW13, rounds=2)(ROW14)
+    assert out.equilibrium is None and "took 2 steps" in out.why
+    assert FromState(PROBLEM, row13, ROW13)(ROW14).equilibrium is not None
+    assert 100 <= SLIP_DRIVE_ROUNDS < MAX_ROUNDS

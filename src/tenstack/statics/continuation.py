@@ -131,6 +131,7 @@ class Tracker:
     max_da: float = MAX_PREDICTOR_MOVE
     max_corr: float = MAX_CORRECTION
     s_tol: float = S_TOL
+    max_rounds: int | None = None  # None: MAX_ROUNDS
     snaps: list[SnapThrough] = field(default_factory=list)
     crossings: list[SingularCrossing] = field(default_factory=list)
     events: list[ContactEvent] = field(default_factory=list)
@@ -141,13 +142,13 @@ class Tracker:
         stability if ``stop_at_snap``. Snap-throughs are located and jumped."""
         path = _Path(u0, u1, u1 - u0)
         w = _Walk(st, 0.0, self._tangent(st, path, 0.0))
-        rounds = 0
+        rounds, bound = 0, MAX_ROUNDS if self.max_rounds is None else self.max_rounds
         while w.s < 1.0:
             rounds += 1
-            if rounds > MAX_ROUNDS:
+            if rounds > bound:
                 return FollowResult(w.st, w.s, Failure(
                     Reason.NOT_CONVERGED,
-                    f"the continuation took {MAX_ROUNDS} steps and reached only s = "
+                    f"the continuation took {bound} steps and reached only s = "
                     f"{w.s:.9g} of the command step (last step {w.h:.3g}): the tracked "
                     "equilibrium holds only for tiny steps here"))
             if w.stall is not None and w.stall.s - w.s <= self.s_tol:

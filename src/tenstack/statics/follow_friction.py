@@ -44,6 +44,11 @@ from tenstack.statics.results import Equilibrium
 
 #: Newton iterations (and evaluations) of one fit on a :class:`SlipMap`.
 SLIP_ITERATIONS = 12
+#: Continuation steps of the drive that checks a slip map's answer (:func:`slip_fit`) at
+#: most: a straight drive takes tens, hundreds with events; on issue 12's way back (row
+#: 10) the first answer, the right cable near slack, crept for the continuation's 5000
+#: steps (75 s of the follow's 99) to fail, and the step went on without it.
+SLIP_DRIVE_ROUNDS = 1000
 #: Drives tried by :func:`centre_band` (the centre, then halfway back to the fit's
 #: command each time) before the fit's command is kept.
 BAND_TRIALS = 3
@@ -92,7 +97,7 @@ def slip_fit(problem: Problem, eq: Equilibrium, u: FloatArray, target: Target,
     now = tuple(SLIP_OUT if s[0] == "slip-out" else SLIP_IN for s in eq.friction.states)
     options = sorted(itertools.product((SLIP_IN, SLIP_OUT), repeat=2),
                      key=lambda s: (s != now, s))
-    drive = FromState(problem, eq, u)
+    drive = FromState(problem, eq, u, SLIP_DRIVE_ROUNDS)
     for signs in options:
         slip = SlipMap(problem, eq, (int(signs[0]), int(signs[1])))
         fit = solve_commands(problem, slip, target, u, lo, hi, goal=1e-2 * tol,

@@ -141,17 +141,20 @@ class FromRest:
 class FromState:
     """u -> the equilibrium the stack reaches from ``start`` (at command ``u0``) when the
     command moves straight to u; a snap-through or a failure on the way gives None
-    (a path is followed without jumps)."""
+    (a path is followed without jumps); ``rounds`` bounds the continuation's steps
+    (None: :data:`~tenstack.statics.continuation.MAX_ROUNDS`)."""
 
-    def __init__(self, problem: Problem, start: Equilibrium, u0: FloatArray) -> None:
+    def __init__(self, problem: Problem, start: Equilibrium, u0: FloatArray,
+                 rounds: int | None = None) -> None:
         self.problem = problem
         self.start = start
         self.u0 = np.array(u0, dtype=float)
+        self.rounds = rounds
 
     def __call__(self, u: FloatArray) -> Outcome:
         p, m = self.problem, self.problem.m
         control = p.driven
-        tracker = Tracker(m, control)
+        tracker = Tracker(m, control, max_rounds=self.rounds)
         u0, u1 = p.command(self.u0), p.command(u)
         st = state_of(m, self.start)
         if p.friction:
@@ -176,7 +179,7 @@ class FromState:
         the zigzag of its iterates."""
         if self.problem.friction:
             return self
-        return FromState(self.problem, eq, u)
+        return FromState(self.problem, eq, u, self.rounds)
 
 
 def tip_jacobian(problem: Problem, eq: Equilibrium, u: FloatArray,
