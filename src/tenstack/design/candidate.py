@@ -25,7 +25,7 @@ stick/slip response to a further tip force,
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -153,10 +153,7 @@ def evaluate(req: Requirements, x: Sequence[float]) -> Candidate:
         i = int(np.nanargmax(np.where(good, theta, np.nan)))
         return _failed(xs, abs(float(ramp.tips[i, 2])), length, why,
                        radius_of(stack, ramp.alphas[i]))
-    w = (req.bend - theta[k - 1]) / (theta[k] - theta[k - 1])
-    tau = float(taus[k - 1] + w * (taus[k] - taus[k - 1]))
-    tau = _refine(stack, req, tau, (float(taus[k - 1]), float(taus[k])))
-    eq = _bent(stack, tau, req)
+    tau, eq = _refine(stack, req, (float(taus[k - 1]), float(taus[k])))
     if not eq.success:
         return _failed(xs, math.nan, length, eq.reason)
     angle, radius = abs(float(eq.tip[2])), radius_of(stack, eq.alphas)
@@ -209,22 +206,46 @@ def _why(req: Requirements, eq: Equilibrium, angle: float, radius: float, lumen:
     return "; ".join(out)
 
 
-def _refine(stack: Stack, req: Requirements, tau: float, bracket: tuple[float, float]) -> float:
+def _refine(stack: Stack, req: Requirements,
+            bracket: tuple[float, float]) -> tuple[float, Equilibrium]:
     """tau with |theta(tau)| = tip_angle on the from-rest map, to :data:`ANGLE_TOL`
-    (or |kappa(tau)| = 1 / radius to :data:`ANGLE_TOL` relative, :func:`bend_of`):
-    regula falsi (Illinois) in the ramp's bracket, widened to [0, hi] where the
-    from-rest map already reaches the angle at its low end. With eyelet friction
-    a bisection replaces the step whenever two steps have not halved the
-    bracket (a kink of the map, where an eyelet sticks or slips, must not stall
-    it; the frictionless map is smooth there and keeps its steps); it ends on
-    the side that reaches the angle."""
+    (or |kappa(tau)| = 1 / radius to :data:`ANGLE_TOL` relative, :func:`bend_of`),
+    and its from-rest equilibrium: regula falsi (:func:`_illinois`) in the ramp's
+    bracket, widened to [0, hi] where the from-rest map already reaches the angle
+    at its low end. Each value of the from-rest map is a whole drive from rest:
+    each is kept, the answer's is not driven again."""
+    seen: dict[float, Equilibrium] = {}
 
-    def f(t: float) -> float:
-        eq = _bent(stack, t, req)
-        if not eq.success:
-            return math.nan
-        return float(bend_of(req, stack, eq.alphas, eq.tip)[0]) - req.bend
+    def from_rest(t: float) -> Equilibrium:
+        if t not in seen:
+            seen[t] = _bent(stack, t, req)
+        return seen[t]
 
+    tau = _illinois(lambda t: _excess(stack, req, from_rest(t)), bracket,
+                    kinked=req.friction is not None, tol=_tol(req))
+    return tau, from_rest(tau)
+
+
+def _excess(stack: Stack, req: Requirements, eq: Equilibrium) -> float:
+    """The bend of ``eq`` past the required one (NaN: no equilibrium)."""
+    if not eq.success:
+        return math.nan
+    return float(bend_of(req, stack, eq.alphas, eq.tip)[0]) - req.bend
+
+
+def _tol(req: Requirements) -> float:
+    return ANGLE_TOL if req.tip_angle is not None else ANGLE_TOL * req.bend
+
+
+def _illinois(f: Callable[[float], float], bracket: tuple[float, float], kinked: bool,
+              tol: float) -> float:
+    """The smallest t found with 0 <= f(t) <= tol in ``bracket`` (f increasing across
+    it): regula falsi, Illinois. The bracket is widened to [0, hi] where f(lo)
+    >= 0 already; ``kinked`` (eyelet friction): a bisection replaces the step
+    whenever two steps have not halved the bracket (a kink of the map, where an
+    eyelet sticks or slips, must not stall it; the frictionless map is smooth
+    there and keeps its steps). It ends on the side that reaches the angle: the
+    bracket's high end where f is not bracketed or not finite."""
     lo, hi = bracket
     f_lo, f_hi = f(lo), f(hi)
     if not f_lo < 0:
@@ -232,8 +253,7 @@ def _refine(stack: Stack, req: Requirements, tau: float, bracket: tuple[float, f
     if not (f_lo < 0 <= f_hi):
         return hi
     side, reached = 0, f_hi
-    widths, kinked = [hi - lo, hi - lo], req.friction is not None
-    tol = ANGLE_TOL if req.tip_angle is not None else ANGLE_TOL * req.bend
+    widths = [hi - lo, hi - lo]
     for _ in range(REFINE_STEPS):
         t = hi - f_hi * (hi - lo) / (f_hi - f_lo)
         if not lo < t < hi or (kinked and hi - lo > 0.5 * widths[-2]):
