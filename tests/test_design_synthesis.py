@@ -176,3 +176,61 @@ def test_cli_on_a_dask_cluster_writes_the_local_files(run, tmp_path, capsys):
     for suffix in (".toml", "_front.csv"):
         assert (tmp_path / f"dask{suffix}").read_bytes() == \
             (local.parent / f"{local.name}{suffix}").read_bytes()
+
+
+def test_a_ramp_ended_at_its_bracket_judges_as_the_whole_ramp(monkeypatch):
+    """The ramp stops at the first row past the tip angle (``until``): every field of
+    the judged design equals the one judged on all its rows, bit for bit (designs
+    of the colon example's box that reach the angle cleanly, at rest, after a
+    snap-through, after a row that is not stable and feasible, or never; in the
+    last four the failed design reports its largest bend, found after the row
+    the stop would take if it ignored that)."""
+    from tenstack.design import candidate
+
+    req = load_requirements(Path(__file__).parents[1] / "examples" / "colon.toml")
+    designs = [(12.2979, 2.47719, 3.11828, 2.03264, 1.0, 0.05, 0.275516, 3),  # the chosen
+               (12.375, 1.297, 6.046, 4.978, 0.868, 1.681, 0.438, 3),  # past it cleanly
+               (6.38, 2.721, 7.809, 3.02, 0.906, 0.178, 0.207, 3),  # past it at rest
+               (5.965, 3.779, 15.086, 4.71, 0.836, 0.742, 0.462, 3),  # ... and further on
+               (7.148, 1.162, 11.985, 4.767, 0.824, 1.425, 0.407, 3),  # past after a snap
+               (5.161, 4.863, 11.646, 4.103, 0.785, 1.268, 0.377, 3),  # past after a bad row
+               (4.449, 3.592, 7.302, 4.405, 0.995, 1.036, 0.699, 3)]  # never past it
+    short = [candidate.evaluate(req, x) for x in designs]
+    calls: list[int] = []
+    real = candidate.trajectory
+
+    def whole(*args, until=None, **kw):
+        calls.append(0 if until is None else 1)
+        return real(*args, **kw)
+
+    monkeypatch.setattr(candidate, "trajectory", whole)
+    full = [candidate.evaluate(req, x) for x in designs]
+    assert calls == [1] * len(designs)
+    assert any(c.meets for c in short) and not all(c.meets for c in short)
+    for a, b in zip(short, full, strict=True):
+        assert repr(a) == repr(b)
+
+
+def test_a_trajectory_until_keeps_the_rows_it_has():
+    """``until`` ends a trajectory at the row it names; the rows before are the
+    whole trajectory's, bit for bit."""
+    from tenstack.statics import trajectory
+
+    req = load_requirements(Path(__file__).parents[1] / "examples" / "colon.toml")
+    stack = stack_for((12.2979, 2.47719, 3.11828, 2.03264, 1.0, 0.05, 0.275516, 3))
+    cmds = np.column_stack([np.linspace(0.0, 1.0, 9), np.zeros(9)])
+    seen: list[tuple[int, bool, int]] = []
+
+    def until(i, alphas, tip, good, snaps):
+        seen.append((i, good, snaps))
+        return i == 4
+
+    part = trajectory(stack, cmds, "tension", req.tip_load, until=until)
+    whole = trajectory(stack, cmds, "tension", req.tip_load)
+    assert [s[0] for s in seen] == [0, 1, 2, 3, 4]
+    assert len(part.ok) == 5 and len(whole.ok) == 9
+    assert np.array_equal(part.commands, cmds[:5])
+    for name in ("alphas", "tips", "tensions", "lengths", "energy", "stable", "ok",
+                 "radius", "feasible", "min_clearance"):
+        assert np.array_equal(getattr(part, name), getattr(whole, name)[:5], equal_nan=True)
+    assert [g for _, g, _ in seen] == list(whole.stable[:5])

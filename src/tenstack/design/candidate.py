@@ -38,7 +38,9 @@ from tenstack.model.springs import Springs
 from tenstack.model.stack import Stack
 from tenstack.statics import compliance, equilibrium, model, trajectory
 from tenstack.statics.friction_compliance import friction_compliance
+from tenstack.statics.model import FloatArray
 from tenstack.statics.results import Equilibrium
+from tenstack.statics.trajectory import Until
 
 #: Samples of the tension ramp that brackets tau*.
 RAMP_SAMPLES = 24
@@ -137,11 +139,12 @@ def evaluate(req: Requirements, x: Sequence[float]) -> Candidate:
     top = RAMP_SPAN * m.stiffness * float(np.sum(m.home_lengths))
     taus = np.linspace(0.0, top, RAMP_SAMPLES)
     ramp = trajectory(stack, np.column_stack([taus, np.zeros_like(taus)]), "tension",
-                      req.tip_load, resume=False, cables=req.friction)
+                      req.tip_load, resume=False, cables=req.friction,
+                      until=_bracketed(req))
     good = ramp.ok & ramp.stable & ramp.feasible
     theta = bend_of(req, stack, ramp.alphas, ramp.tips, good)
     k = 0
-    while k < len(taus) and good[k] and theta[k] < req.bend:
+    while k < len(ramp.ok) and good[k] and theta[k] < req.bend:
         k += 1
     if k == len(taus) or not good[k] or k == 0 or any(s.step <= k for s in ramp.snaps):
         what = "tip angle" if req.tip_angle is not None else "radius of curvature"
@@ -166,6 +169,26 @@ def evaluate(req: Requirements, x: Sequence[float]) -> Candidate:
     return Candidate(xs, tau, angle, lumen, float(eq.min_eigenvalue), cxy, length,
                      bool(eq.feasible), meets, why, tuple(float(a) for a in eq.alphas),
                      radius)
+
+
+def _bracketed(req: Requirements) -> Until | None:
+    """The ramp's stop (:func:`~tenstack.statics.trajectory`'s ``until``) at the
+    first row past the tip angle when every row before it was stable, feasible
+    and short of it with no snap-through (the bracket :func:`evaluate` takes then;
+    the rows after it are not read). A required radius reads every row."""
+    if req.tip_angle is None:
+        return None
+    clean = True
+
+    def until(i: int, alphas: FloatArray, tip: FloatArray, good: bool, snaps: int) -> bool:
+        nonlocal clean
+        past = good and abs(float(tip[2])) >= req.bend
+        if past and clean and snaps == 0 and i > 0:
+            return True
+        clean = clean and good and not past
+        return False
+
+    return until
 
 
 def _compliance(stack: Stack, eq: Equilibrium, req: Requirements) -> float:

@@ -27,12 +27,16 @@ from tenstack.statics.model import FloatArray, load_vector, model
 from tenstack.statics.results import Equilibrium, Trajectory
 from tenstack.statics.stability import is_stable
 
+#: ``until(i, alphas, tip, good, snaps)`` of :func:`trajectory`: end at row i?
+Until = Callable[[int, FloatArray, FloatArray, bool, int], bool]
+
 
 def trajectory(stack: Stack, commands: ArrayLike, mode: Mode | ControlMode = "tension",
                tip_force: ArrayLike = (0.0, 0.0), tip_moment: float = 0.0,
                start: Equilibrium | None = None,
                callback: Callable[[int, int], None] | None = None,
-               resume: bool = True, cables: Cables | None = None) -> Trajectory:
+               resume: bool = True, cables: Cables | None = None,
+               until: Until | None = None) -> Trajectory:
     """Quasi-static path of equilibria for a sequence of commands.
 
     ``commands`` is (S, 2): tensions (mode "tension") or commanded lengths
@@ -46,7 +50,11 @@ def trajectory(stack: Stack, commands: ArrayLike, mode: Mode | ControlMode = "te
     without an equilibrium: a quasi-static drive ends there. ``cables`` with
     eyelet friction: the path goes through slip, stick and reversal, each
     row's eyelet states and piece tensions in ``.friction``
-    (:mod:`tenstack.statics.friction`).
+    (:mod:`tenstack.statics.friction`). ``until(i, alphas, tip, good, snaps)``
+    is asked after each row i that has an equilibrium (``good``: stable and
+    feasible; ``snaps``: the snap-throughs so far): where it says True the
+    trajectory ends at row i, the later commands dropped (a search that has
+    found what it looks for does not drive on; the rows it has are the same).
     """
     control = friction_mode(control_mode(mode), stack, cables)
     cmds = np.asarray(commands, dtype=float)
@@ -129,6 +137,15 @@ def trajectory(stack: Stack, commands: ArrayLike, mode: Mode | ControlMode = "te
         reports[i] = control.report(m, st)
         if callback is not None:
             callback(i + 1, S)
+        if until is not None and until(i, alphas[i], tips[i], bool(stable[i] and feasible[i]),
+                                       len(tracker.snaps)):
+            S = i + 1
+            break
+    if S < len(cmds):  # ended by ``until``
+        cmds, alphas, tips, tens, lens = cmds[:S], alphas[:S], tips[:S], tens[:S], lens[:S]
+        en, stable, ok, feasible = en[:S], stable[:S], ok[:S], feasible[:S]
+        clearance, short, contacts = clearance[:S], short[:S], contacts[:S]
+        cons_at, mu_at, reports = cons_at[:S], mu_at[:S], reports[:S]
     radius = curvature(stack, np.where(np.isfinite(alphas), alphas, 0.0)).radius
     radius = np.where(ok, radius, np.nan)
     return Trajectory(control.name, cmds, alphas, tips, tens, lens, en, stable & feasible, ok,
