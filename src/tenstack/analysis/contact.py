@@ -37,7 +37,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from fractions import Fraction
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -53,6 +53,8 @@ from tenstack.kinematics.bodies import segment_bodies, segment_points
 from tenstack.kinematics.clearance import penetration, point_segment
 from tenstack.model.segment import Segment
 from tenstack.roots import certified
+
+_ZERO = certified.exact_fmpq((0.0,))[0]
 
 
 @dataclass(frozen=True)
@@ -73,16 +75,16 @@ class ContactAngle:
     point: tuple[float, float]
 
 
-def _value(c: Sequence[Fraction], alpha: float) -> float:
-    k0, a1, b1, a2, b2 = (float(v) for v in c)
+def _value(c: Sequence[Any], alpha: float) -> float:
+    k0, a1, b1, a2, b2 = (certified.to_float(v) for v in c)
     return (k0 + a1 * math.cos(alpha) + b1 * math.sin(alpha) + a2 * math.cos(2 * alpha)
             + b2 * math.sin(2 * alpha))
 
 
 @dataclass(frozen=True)
 class _Condition:
-    coeffs: tuple[Fraction, ...]          # = 0 at the event
-    check: tuple[Fraction, ...] | None    # projection, valid in [0, length]
+    coeffs: tuple[Any, ...]               # = 0 at the event (flint.fmpq)
+    check: tuple[Any, ...] | None         # projection, valid in [0, length]
     length: float
     bodies: tuple[str, str]
     feature: str
@@ -91,25 +93,39 @@ class _Condition:
     clearance: float = 0.0
 
 
-def _apply(form: NDArray[np.int64], params: Sequence[Fraction]) -> tuple[Fraction, ...]:
-    """The values of the rows of an integer form (..., P) at exact lengths ``params``."""
-    rows = form.reshape(-1, form.shape[-1])
-    return tuple(sum((int(x) * params[j] for j, x in enumerate(row) if x), Fraction(0))
-                 for row in rows)
+def _apply(form: NDArray[np.int64], params: Sequence[Any]) -> tuple[Any, ...]:
+    """The values of the rows of an integer form (..., P) at exact lengths ``params``
+    (``flint.fmpq``)."""
+    return tuple(sum((x * params[j] for j, x in row), _ZERO) for row in _terms(form))
 
 
-def _at_hinge(t: ConditionTemplate, params: Sequence[Fraction]) -> bool:
+_TERMS: dict[tuple[bytes, tuple[int, ...]], tuple[tuple[tuple[int, int], ...], ...]] = {}
+
+
+def _terms(form: NDArray[np.int64]) -> tuple[tuple[tuple[int, int], ...], ...]:
+    """The nonzero (index, coefficient) pairs of each row of ``form``, as Python ints
+    (the templates are few and fixed: each is read into Python once)."""
+    key = (form.tobytes(), form.shape)
+    if key not in _TERMS:
+        rows = form.reshape(-1, form.shape[-1])
+        _TERMS[key] = tuple(tuple((j, int(x)) for j, x in enumerate(row.tolist()) if x)
+                            for row in rows)
+    return _TERMS[key]
+
+
+def _at_hinge(t: ConditionTemplate, params: Sequence[Any]) -> bool:
     """Does a vertex of ``t`` sit at the hinge of its pair (its form vanishes here)?"""
     return any(not any(_apply(f.reshape(-1, len(params)), params)) for f in t.free)
 
 
 def contact_conditions(segment: Segment, clearance: float = 0.0, below: float = 0.0,
                        above: float = 0.0) -> list[_Condition]:
-    """Every vertex-edge and vertex-vertex contact condition of one segment, exact."""
+    """Every vertex-edge and vertex-vertex contact condition of one segment, exact
+    (FLINT rationals: the exact values of the float inputs)."""
     neighbours = below != 0 or above != 0
     values = (*segment.params, below, above) if neighbours else segment.params
-    params = certified.exact(values)
-    c = certified.exact((clearance,))[0]
+    params = certified.exact_fmpq(values)
+    c = certified.exact_fmpq((clearance,))[0]
     conds: list[_Condition] = []
     for t in condition_templates(neighbours):
         when = PAIRS[t.pair][3]
@@ -118,7 +134,7 @@ def contact_conditions(segment: Segment, clearance: float = 0.0, below: float = 
             continue
         # joined bodies may not fold onto each other: their lines may not cross,
         # whatever the clearance (which is kept by the bodies that are not joined)
-        cij = Fraction(0) if joined else c
+        cij = _ZERO if joined else c
         if t.kind == "vv":
             assert t.diff is not None
             k0, *rest = norm2_coefficients(*_apply(t.diff, params))
@@ -131,8 +147,8 @@ def contact_conditions(segment: Segment, clearance: float = 0.0, below: float = 
             continue  # an edge of length 0 is absent; with c = 0 one side is the other
         n0, *n = _apply(t.normal, params)
         conds.append(_Condition((n0 - t.side * cij, *n), _apply(t.along, params),
-                                float(length), t.bodies, t.feature, t.vertex, t.side,
-                                float(cij)))
+                                certified.to_float(length), t.bodies, t.feature, t.vertex,
+                                t.side, certified.to_float(cij)))
     return conds
 
 
@@ -184,7 +200,7 @@ def alpha_contact(segment: Segment, clearance: float = 0.0, below: float = 0.0,
     return ContactAngle(a, (lo, hi), cond.bodies, cond.feature, point)
 
 
-def _on_edge(check: Sequence[Fraction], root: certified.CircleRoot, length: float) -> bool:
+def _on_edge(check: Sequence[Any], root: certified.CircleRoot, length: float) -> bool:
     """Whether the vertex's foot can lie on the edge, 0 <= t <= length, at ``root``.
 
     t is enclosed rigorously over the root's certified interval, so the test

@@ -54,6 +54,28 @@ def exact(values: Iterable[Any]) -> tuple[Fraction, ...]:
     return tuple(Fraction(float(v)) for v in values)
 
 
+def exact_fmpq(values: Iterable[Any]) -> tuple[Any, ...]:
+    """:func:`exact` as FLINT rationals (``flint.fmpq``): the same values, whose
+    arithmetic runs in C (the contact conditions build hundreds per segment)."""
+    return tuple(flint.fmpq(*float(v).as_integer_ratio()) for v in values)
+
+
+def _fmpq(v: Any) -> Any:
+    """A Fraction, int or fmpq as an fmpq (the same value)."""
+    if isinstance(v, flint.fmpq):
+        return v
+    f = Fraction(v)
+    return flint.fmpq(f.numerator, f.denominator)
+
+
+def to_float(v: Any) -> float:
+    """The float nearest an exact rational (Fraction or fmpq), as ``float(Fraction)``
+    rounds it: the integer quotient p / q, correctly rounded."""
+    if isinstance(v, flint.fmpq):
+        return int(v.p) / int(v.q)
+    return float(v)
+
+
 def half_angle_quartic(k0: Any, a1: Any, b1: Any, a2: Any, b2: Any,
                        absolute: bool = False) -> tuple[Any, Any, Any, Any, Any]:
     """Coefficients (c0, c1, c2, c3, c4) of p(t) = (1+t^2)^2 g(2 atan t).
@@ -109,15 +131,15 @@ def _outward(x: Any) -> tuple[float, float]:
 def circle_roots(coeffs: Sequence[Fraction]) -> list[CircleRoot]:
     """Every root of g on (-pi, pi], exactly isolated, sorted by alpha.
 
-    ``coeffs`` = (k0, a1, b1, a2, b2) as exact rationals. Raises
-    :class:`DegenerateError` if g is identically zero.
+    ``coeffs`` = (k0, a1, b1, a2, b2) as exact rationals (Fractions or fmpq).
+    Raises :class:`DegenerateError` if g is identically zero.
     """
-    k0, a1, b1, a2, b2 = coeffs
-    c = [Fraction(v) for v in half_angle_quartic(k0, a1, b1, a2, b2)]
+    k0, a1, b1, a2, b2 = (_fmpq(v) for v in coeffs)
+    c = half_angle_quartic(k0, a1, b1, a2, b2)
     if all(v == 0 for v in c):
         raise DegenerateError("the polynomial vanishes identically: every angle is a root")
-    den = math.lcm(*(v.denominator for v in c))
-    poly: Any = flint.fmpz_poly([int(v * den) for v in c])
+    den = math.lcm(*(int(v.q) for v in c))
+    poly: Any = flint.fmpz_poly([int(v.p) * (den // int(v.q)) for v in c])
     with _PREC_LOCK, flint.ctx.workprec(CERTIFIED_PREC):
         found: list[CircleRoot] = []
         for z, mult in poly.complex_roots():
@@ -144,7 +166,6 @@ def trig_enclosure(coeffs: Sequence[Fraction], lower: float, upper: float) -> tu
         a = flint.arb(0.5 * lower + 0.5 * upper, 0.5 * upper - 0.5 * lower)
         # the midpoint and radius above may round: widen by the interval's ulp
         a = a.union(flint.arb(lower)).union(flint.arb(upper))
-        k0, a1, b1, a2, b2 = (flint.arb(flint.fmpq(Fraction(v).numerator,
-                                                   Fraction(v).denominator)) for v in coeffs)
+        k0, a1, b1, a2, b2 = (flint.arb(_fmpq(v)) for v in coeffs)
         g = k0 + a1 * a.cos() + b1 * a.sin() + a2 * (2 * a).cos() + b2 * (2 * a).sin()
         return _outward(g)
