@@ -178,6 +178,8 @@ def alpha_contact(segment: Segment, clearance: float = 0.0, below: float = 0.0,
         return ContactAngle(0.0, (0.0, 0.0), home.bodies, home.feature, point)
     best: tuple[float, certified.CircleRoot, _Condition] | None = None
     for cond in conds:
+        if best is not None and _clear_within(cond.coeffs, best[0]):
+            continue  # no root as near home as the best one: none of its roots can win
         try:
             roots = certified.circle_roots(cond.coeffs)
         except certified.DegenerateError:
@@ -198,6 +200,16 @@ def alpha_contact(segment: Segment, clearance: float = 0.0, below: float = 0.0,
         lo = 0.0
     point = _point(segment, cond.vertex, a, below, above)
     return ContactAngle(a, (lo, hi), cond.bodies, cond.feature, point)
+
+
+def _clear_within(coeffs: Sequence[Any], alpha: float) -> bool:
+    """Whether the condition has no root with |a| <= alpha (1 + 1e-12): its rigorous
+    enclosure over that interval excludes 0. Its roots then all lie beyond the
+    best one found (their certified midpoints too), which the search skips
+    anyway: isolating them is spared, the answer is the same."""
+    reach = alpha * (1.0 + 1e-12)
+    lo, hi = certified.trig_enclosure(coeffs, -reach, reach)
+    return lo > 0 or hi < 0
 
 
 def _on_edge(check: Sequence[Any], root: certified.CircleRoot, length: float) -> bool:
