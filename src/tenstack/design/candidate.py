@@ -140,16 +140,16 @@ def evaluate(req: Requirements, x: Sequence[float]) -> Candidate:
     taus = np.linspace(0.0, top, RAMP_SAMPLES)
     ramp = trajectory(stack, np.column_stack([taus, np.zeros_like(taus)]), "tension",
                       req.tip_load, resume=False, cables=req.friction,
-                      until=_bracketed(req))
+                      until=_bracketed(req, stack))
     good = ramp.ok & ramp.stable & ramp.feasible
     theta = bend_of(req, stack, ramp.alphas, ramp.tips, good)
     k = 0
     while k < len(ramp.ok) and good[k] and theta[k] < req.bend:
         k += 1
-    if k == len(taus) or not good[k] or k == 0 or any(s.step <= k for s in ramp.snaps):
+    if k == len(ramp.ok) or not good[k] or k == 0 or any(s.step <= k for s in ramp.snaps):
         what = "tip angle" if req.tip_angle is not None else "radius of curvature"
         why = (f"the {what} is not reached stably on the way (a snap-through, contact "
-               "or instability first)" if k < len(taus) else
+               "or instability first)" if k < len(ramp.ok) else
                f"the {what} is not reached below tension {top:.6g}")
         if not good.any():
             return _failed(xs, math.nan, length, why)
@@ -171,7 +171,7 @@ def evaluate(req: Requirements, x: Sequence[float]) -> Candidate:
                      radius)
 
 
-def _bracketed(req: Requirements) -> Until | None:
+def _bracketed(req: Requirements, stack: Stack) -> Until | None:
     """The ramp's stop (:func:`~tenstack.statics.trajectory`'s ``until``) at the
     first row past the tip angle when every row before it was stable, feasible
     and short of it with no snap-through (the bracket :func:`evaluate` takes then;
@@ -182,7 +182,7 @@ def _bracketed(req: Requirements) -> Until | None:
 
     def until(i: int, alphas: FloatArray, tip: FloatArray, good: bool, snaps: int) -> bool:
         nonlocal clean
-        past = good and abs(float(tip[2])) >= req.bend
+        past = good and float(bend_of(req, stack, alphas, tip)[0]) >= req.bend
         if past and clean and snaps == 0 and i > 0:
             return True
         clean = clean and good and not past
