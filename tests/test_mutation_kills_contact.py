@@ -5,16 +5,19 @@ what they claim")."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from tenstack import statics
 from tenstack.model.segment import Segment
 from tenstack.model.stack import Stack
+from tenstack.statics import contact_newton
 from tenstack.statics.contact_newton import newton_contact, solve_contact
 from tenstack.statics.contacts import Stop
 from tenstack.statics.failures import Failure, Reason
-from tenstack.statics.model import model
+from tenstack.statics.model import evaluate, load_vector, model
 from tenstack.statics.solvers import State
 
 GOOD = (0.2, 1.0, 0.2, 1.0, 0.8)
@@ -91,3 +94,174 @@ def test_a_contact_equilibrium_is_scale_free(scale):
     res = solve_contact(m, eq.alphas + 0.01, eq.alphas, cmd, (), cmd, np.zeros(3),
                         first.contacts, first.mu * 0.5, False)
     assert isinstance(res, State) and np.abs(res.a - eq.alphas).max() <= 1e-12
+
+
+# -- solve_contact's active-set loop: which set Newton is started with, round by round
+
+
+class Rounds:
+    """newton_contact as solve_contact calls it, each call's cables and contacts
+    recorded (the real Newton runs; ``start`` replaces the pose it is started from)."""
+
+    def __init__(self, monkeypatch: pytest.MonkeyPatch, start: np.ndarray | None = None):
+        self.calls: list[tuple[tuple[int, ...], tuple[tuple[object, ...], ...]]] = []
+        real = contact_newton.newton_contact
+
+        def spy(m, a, lam, act, *rest, **kw):
+            self.calls.append((tuple(act), tuple(c.key for c in rest[2])))
+            return real(m, a if start is None else start, lam, act, *rest, **kw)
+
+        monkeypatch.setattr(contact_newton, "newton_contact", spy)
+
+    @property
+    def cables(self) -> list[tuple[int, ...]]:
+        return [act for act, _ in self.calls]
+
+
+def _loaded() -> tuple[Stack, np.ndarray, np.ndarray, np.ndarray]:
+    """The GOOD stack bent by a tip moment 0.1 with both cables slack: its pose, the
+    load and the cable lengths there."""
+    stack = _stack(GOOD)
+    load = load_vector((0.0, 0.0), 0.1)
+    free = statics.equilibrium(stack, tensions=(0.0, 0.0), tip_moment=0.1)
+    assert free.success and free.contacts == ()
+    return stack, free.alphas, load, evaluate(model(stack), free.alphas, np.zeros(2), load).lengths
+
+
+def test_a_start_past_a_stop_whose_force_pulls_is_released_and_solved_free():
+    """Started past C's stop, Newton lands on the stop and holds it with a pulling
+    force; the stop released, Newton from the pose on it finds the free equilibrium
+    (0.948 rad, inside). The same cables and contacts were started again, but from
+    another pose: not a cycle."""
+    stack = _stack(LATCH)
+    m = model(stack)
+    past = np.array([0.18, 0.43, m.stops[2] + 0.06])
+    tau = np.array([0.18, 0.0])
+    res = solve_contact(m, past, past, tau, (), tau, np.zeros(3), (), NONE, False)
+    free = statics.equilibrium(stack, tensions=tau)
+    assert isinstance(res, State) and res.contacts == ()
+    assert np.abs(res.a - free.alphas).max() <= 1e-12
+
+
+def test_a_newton_that_comes_back_with_the_same_sets_is_a_cycle(monkeypatch):
+    """A Newton that crosses the stop again every time it is started (here: always
+    started past it) comes back with the same pulling stop from the same sets: the loop
+    says it cycles, after two Newton solves."""
+    stack = _stack(LATCH)
+    m = model(stack)
+    past = np.array([0.18, 0.43, m.stops[2] + 0.06])
+    rounds = Rounds(monkeypatch, start=past)
+    tau = np.array([0.18, 0.0])
+    res = solve_contact(m, past, past, tau, (), tau, np.zeros(3), (), NONE, False)
+    assert isinstance(res, Failure) and res.reason is Reason.DEGENERATE
+    assert res.message == "active set cycles (degenerate command)"
+    assert rounds.calls == [((), ()), ((), ())]
+
+
+def test_the_loop_gives_up_after_four_rounds_per_active_set_round(monkeypatch):
+    """Newton keeps coming back with a new pulling stop (six stops, none twice in four
+    rounds): with ACTIVE_SET_ROUNDS = 1 the loop stops after 4 Newton solves and says
+    that no set was consistent."""
+    stack = _stack(LATCH)
+    m = model(stack)
+    tau = np.array([0.18, 0.0])
+    free = statics.equilibrium(stack, tensions=tau)
+    base = newton_contact(m, free.alphas, tau, (), tau, np.zeros(3), (), NONE, False)
+    assert isinstance(base, State)
+    stops = [Stop(i, s) for s in (1, -1) for i in range(3)]
+    calls: list[int] = []
+
+    def pulling(*args, **kw):
+        calls.append(len(calls))
+        return replace(base, contacts=(stops[len(calls) - 1],), mu=np.array([-1.0]))
+
+    monkeypatch.setattr(contact_newton, "newton_contact", pulling)
+    monkeypatch.setattr(contact_newton, "ACTIVE_SET_ROUNDS", 1)
+    res = solve_contact(m, free.alphas, free.alphas, tau, (), tau, np.zeros(3), (), NONE,
+                        False)
+    assert isinstance(res, Failure) and res.reason is Reason.DEGENERATE
+    assert res.message == "no consistent set of taut cables and contacts"
+    assert len(calls) == 4
+
+
+def test_of_two_pulling_stops_the_one_that_pulls_hardest_is_released_first(monkeypatch):
+    """Started past B's and C's stops with tensions (0.5, 0): Newton holds B, C and A's
+    stop, with forces -0.106, -0.110 and +0.245; C's (the most negative) goes first.
+    (The loop goes on to touches between bodies and a singular KKT matrix there, from
+    this start; equilibrium() drives the stack from rest instead.)"""
+    stack = _stack(LATCH)
+    m = model(stack)
+    past = np.array([0.18, m.stops[1] + 0.06, m.stops[2] + 0.06])
+    tau = np.array([0.5, 0.0])
+    rounds = Rounds(monkeypatch)
+    solve_contact(m, past, past, tau, (), tau, np.zeros(3), (), NONE, False)
+    assert rounds.calls[:2] == [((), ()), ((), (Stop(1, 1).key, Stop(0, 1).key))]
+
+
+def test_cables_exactly_at_their_lengths_with_no_tension_stay_taut():
+    """Lengths commanded equal to the lengths of the loaded pose both cables are slack
+    in: both taut with (round-off) zero tension, the pose that pose: a tension within
+    1e-12 of the scale of zero is not negative, and is reported as 0 or more."""
+    stack, alphas, load, lengths = _loaded()
+    m = model(stack)
+    res = solve_contact(m, alphas + 0.01, alphas, np.array([0.3, 0.3]), (0, 1), lengths,
+                        load, (), NONE, True)
+    assert isinstance(res, State) and res.active == (0, 1)
+    assert np.all(res.lam >= 0) and res.lam.max() <= 1e-11
+    assert np.abs(res.a - alphas).max() <= 1e-12
+
+
+def test_of_two_pushing_cables_the_one_that_pushes_hardest_goes_slack_first(monkeypatch):
+    """Both cables taut at lengths (-0.01, +0.01) off the loaded pose's: Newton gives
+    tensions -3.78 and -3.89; the right one (more negative) goes slack, and with it
+    slack the left cable holds the pose equilibrium(lengths=...) finds."""
+    stack, alphas, load, lengths = _loaded()
+    m = model(stack)
+    cmd = lengths + np.array([-0.01, 0.01])
+    rounds = Rounds(monkeypatch)
+    res = solve_contact(m, alphas + 0.01, alphas, np.array([0.3, 0.3]), (0, 1), cmd, load,
+                        (), NONE, True)
+    assert rounds.cables == [(0, 1), (0,)]
+    eq = statics.equilibrium(stack, lengths=cmd, tip_moment=0.1)
+    assert isinstance(res, State) and res.active == (0,) and res.lam[1] == 0.0
+    assert eq.success and np.abs(res.a - eq.alphas).max() <= 1e-12
+    assert res.lam[0] == pytest.approx(eq.tensions[0], rel=1e-9)
+
+
+def test_of_two_stretched_cables_the_one_stretched_most_is_made_taut_first(monkeypatch):
+    """Both slack at the start, lengths 0.05 and 0.02 shorter than the loaded pose's:
+    the left one (stretched most; the right one is the longer, and has the larger
+    index) goes taut first, then the right one."""
+    stack, alphas, load, lengths = _loaded()
+    m = model(stack)
+    cmd = lengths - np.array([0.05, 0.02])
+    rounds = Rounds(monkeypatch)
+    res = solve_contact(m, alphas + 0.01, alphas, np.zeros(2), (), cmd, load, (), NONE,
+                        True)
+    assert rounds.cables == [(), (0,), (0, 1)]
+    eq = statics.equilibrium(stack, lengths=cmd, tip_moment=0.1)
+    assert isinstance(res, State) and res.active == (0, 1)
+    assert eq.success and np.abs(res.a - eq.alphas).max() <= 1e-12
+
+
+def test_a_failed_length_newton_is_tried_again_with_the_next_cable_taut(monkeypatch):
+    """Length control, Newton out of iterations (maxit 1) with no cable taut: tried
+    again with the left taut, then both, and then its failure is returned."""
+    stack, alphas, load, lengths = _loaded()
+    m = model(stack)
+    rounds = Rounds(monkeypatch)
+    res = solve_contact(m, alphas + 0.01, alphas, np.zeros(2), (), lengths - 0.05, load,
+                        (), NONE, True, maxit=1)
+    assert isinstance(res, Failure) and res.reason is Reason.NOT_CONVERGED
+    assert rounds.cables == [(), (0,), (0, 1)]
+
+
+def test_a_failed_tension_newton_is_returned_at_once(monkeypatch):
+    stack, alphas, load, _ = _loaded()
+    m = model(stack)
+    rounds = Rounds(monkeypatch)
+    tau = np.array([0.3, 0.1])
+    res = solve_contact(m, alphas + 0.01, alphas, tau, (), tau, load, (), NONE, False,
+                        maxit=1)
+    assert isinstance(res, Failure) and res.reason is Reason.NOT_CONVERGED
+    assert rounds.cables == [()]

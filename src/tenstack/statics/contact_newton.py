@@ -121,23 +121,29 @@ def solve_contact(m: StackModel, a: FloatArray, ref: FloatArray, lam: FloatArray
     end touches that end instead.
     """
     act, con, mus = tuple(sorted(active)) if length else (), tuple(cons), np.asarray(mu, float)
+    # the sets Newton was started with, and with the sets it came back with: Newton
+    # adds the stops an iterate crosses, so a set started again from the pose on
+    # such a stop (its force pulled, it was released) is not yet a cycle
+    tried: set[tuple[object, ...]] = set()
     seen: set[tuple[object, ...]] = set()
     tol = ACTIVATE_RTOL * m.size
     P_ref = m.bodies.positions(ref) if len(m.checks.pairs) else None
     for _ in range(4 * ACTIVE_SET_ROUNDS):
         key = (act, frozenset(c.key for c in con))
-        if key in seen:
-            return Failure(Reason.DEGENERATE, "active set cycles (degenerate command)")
-        seen.add(key)
+        tried.add(key)
         res = newton_contact(m, a, lam, act, cmd, load, con, mus, length, maxit=maxit)
         if isinstance(res, Failure):
             if length and len(act) < 2:
                 nxt = tuple(sorted(act + tuple(sorted({0, 1} - set(act)))[:1]))
-                if (nxt, key[1]) not in seen:
+                if (nxt, key[1]) not in tried:
                     act = nxt
                     continue
             return res
         st = res
+        back = (key, st.active, frozenset(c.key for c in st.contacts))
+        if back in seen:
+            return Failure(Reason.DEGENERATE, "active set cycles (degenerate command)")
+        seen.add(back)
         scale = m.stiffness * m.size + float(np.abs(st.lam).sum()) + float(np.abs(st.mu).sum())
         lt = 1e-12 * scale
         neg = [j for j in (st.active if length else ()) if st.lam[j] < -lt]
