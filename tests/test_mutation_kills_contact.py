@@ -265,3 +265,18 @@ def test_a_failed_tension_newton_is_returned_at_once(monkeypatch):
                         maxit=1)
     assert isinstance(res, Failure) and res.reason is Reason.NOT_CONVERGED
     assert rounds.cables == [()]
+
+
+def test_a_slack_cable_stretched_within_the_length_tolerance_stays_slack(monkeypatch):
+    """Both slack at the start, each commanded 1e-10 shorter than its length at the
+    loaded pose: within the tolerance (1e-10 of the design's size, 7.8e-10 here) a
+    cable is not made taut, so Newton is run once and both stay slack (their tensions
+    0), the loaded pose itself."""
+    stack, alphas, load, lengths = _loaded()
+    m = model(stack)
+    rounds = Rounds(monkeypatch)
+    res = solve_contact(m, alphas + 0.01, alphas, np.zeros(2), (), lengths - 1e-10, load,
+                        (), NONE, True)
+    assert rounds.cables == [()]
+    assert isinstance(res, State) and res.active == () and np.all(res.lam == 0.0)
+    assert np.abs(res.a - alphas).max() <= 1e-12
