@@ -280,3 +280,43 @@ def test_a_slack_cable_stretched_within_the_length_tolerance_stays_slack(monkeyp
     assert rounds.cables == [()]
     assert isinstance(res, State) and res.active == () and np.all(res.lam == 0.0)
     assert np.abs(res.a - alphas).max() <= 1e-12
+
+
+def test_a_stop_whose_force_is_zero_to_round_off_is_held():
+    """The latching head at the tension where C's stop force is -3e-12 N (1e-12 of
+    the scale is 5.5e-12: stiffness x size + |tensions| + |forces|): held at the
+    stop, solve_contact keeps it, its force reported as 0 (a looser or tighter
+    threshold would release it, and the free pose is 1e-12 rad away)."""
+    stack = _stack(LATCH)
+    m = model(stack)
+    tau = np.array([0.17081333681052624, 0.0])
+    on = np.array([0.1688995, 0.39720116, m.stops[2]])
+    held = newton_contact(m, on, tau, (), tau, np.zeros(3), (Stop(2, 1),), np.zeros(1), False)
+    assert isinstance(held, State) and -5e-12 < held.mu[0] < -1e-12
+    res = solve_contact(m, held.a, held.a, tau, (), tau, np.zeros(3), (Stop(2, 1),),
+                        np.zeros(1), False)
+    assert isinstance(res, State) and res.contacts == (Stop(2, 1),) and res.mu[0] == 0.0
+    assert np.abs(res.a - held.a).max() <= 1e-12
+
+
+def test_a_failed_solve_with_a_set_already_tried_is_returned(monkeypatch):
+    """Both cables taut give the right one a pushing tension, so it goes slack; if
+    Newton then fails with the left one alone, the next set (both taut) was tried
+    already: the failure is returned, not a second solve with both taut."""
+    stack, alphas, load, lengths = _loaded()
+    m = model(stack)
+    cmd = lengths + np.array([-0.01, 0.01])
+    real = contact_newton.newton_contact
+    calls: list[tuple[int, ...]] = []
+
+    def second_fails(mm, a, lam, act, *rest, **kw):
+        calls.append(tuple(act))
+        if len(calls) == 2:
+            return Failure(Reason.NOT_CONVERGED, "Newton did not converge")
+        return real(mm, a, lam, act, *rest, **kw)
+
+    monkeypatch.setattr(contact_newton, "newton_contact", second_fails)
+    res = solve_contact(m, alphas + 0.01, alphas, np.array([0.3, 0.3]), (0, 1), cmd, load,
+                        (), NONE, True)
+    assert isinstance(res, Failure) and res.reason is Reason.NOT_CONVERGED
+    assert calls == [(0, 1), (0,)]
