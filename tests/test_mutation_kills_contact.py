@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from tenstack import statics
+from tenstack.kinematics.clearance import smallest_gap
 from tenstack.model.segment import Segment
 from tenstack.model.stack import Stack
 from tenstack.statics import contact_newton
@@ -320,3 +321,21 @@ def test_a_failed_solve_with_a_set_already_tried_is_returned(monkeypatch):
                         (), NONE, True)
     assert isinstance(res, Failure) and res.reason is Reason.NOT_CONVERGED
     assert calls == [(0, 1), (0,)]
+
+
+def test_bodies_through_each_other_with_no_feature_to_hold_them_is_a_failure(monkeypatch):
+    """The latching head pulled to (1, 0) without its contacts passes its C plate
+    through the base (gap -0.056). Where the geometry finds no touching feature to
+    hold them apart (here: none offered), solve_contact does not return the pose but
+    says why."""
+    stack = _stack(LATCH)
+    m = model(stack)
+    tau = np.array([1.0, 0.0])
+    eq = statics.equilibrium(stack, tensions=tau)
+    free = newton_contact(m, eq.alphas, tau, (), tau, np.zeros(3), (), NONE, False)
+    assert isinstance(free, State) and free.contacts == ()
+    assert smallest_gap(m.checks, free.a) < -0.05
+    monkeypatch.setattr(contact_newton, "touching", lambda *args: [])
+    res = solve_contact(m, free.a, eq.alphas, tau, (), tau, np.zeros(3), (), NONE, False)
+    assert isinstance(res, Failure) and res.reason is Reason.DEGENERATE
+    assert res.message == "bodies pass through each other and no contact feature holds them"
