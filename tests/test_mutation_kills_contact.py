@@ -15,8 +15,8 @@ from tenstack.kinematics.clearance import smallest_gap
 from tenstack.model.segment import Segment
 from tenstack.model.stack import Stack
 from tenstack.statics import contact_newton
-from tenstack.statics.contact_newton import newton_contact, solve_contact
-from tenstack.statics.contacts import Stop
+from tenstack.statics.contact_newton import feasible_here, newton_contact, solve_contact
+from tenstack.statics.contacts import Stop, feasibility
 from tenstack.statics.failures import Failure, Reason
 from tenstack.statics.model import evaluate, load_vector, model
 from tenstack.statics.solvers import State
@@ -339,3 +339,16 @@ def test_bodies_through_each_other_with_no_feature_to_hold_them_is_a_failure(mon
     res = solve_contact(m, free.a, eq.alphas, tau, (), tau, np.zeros(3), (), NONE, False)
     assert isinstance(res, Failure) and res.reason is Reason.DEGENERATE
     assert res.message == "bodies pass through each other and no contact feature holds them"
+
+
+@pytest.mark.parametrize("scale", [1.0, 1e3, 1e6])
+def test_a_pose_past_its_stop_is_infeasible_at_every_scale(scale):
+    """An angle's tolerance at its stop is in radians, not scaled with the design: 1e-4
+    rad past C's stop is infeasible for the latching head in any unit (it was called
+    feasible at x1e6, where a length tolerance of 1e-9 x size is 5e-3), 1e-12 rad is
+    within the tolerance at every scale."""
+    m = model(_stack(LATCH, scale))
+    for past, ok in ((1e-4, False), (1e-12, True)):
+        a = np.array([0.1, 0.1, m.stops[2] + past])
+        assert feasibility(m, a).feasible is ok
+        assert feasible_here(m, a) is ok

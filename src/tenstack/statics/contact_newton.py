@@ -43,7 +43,8 @@ def feasible_here(m: StackModel, a: FloatArray, held: tuple[Constraint, ...] = (
     for c in held:
         if isinstance(c, Stop):
             over[c.segment] = -np.inf
-    if float(np.max(over)) > tol:
+    # an angle's tolerance is in radians, a gap's scales with the design
+    if float(np.max(over)) > ACTIVATE_RTOL:
         return False
     skip = np.array(sorted({c.feature.pair for c in held if isinstance(c, Touch)}), np.int64)
     return smallest_gap(m.checks, a, skip) >= m.clearance - tol

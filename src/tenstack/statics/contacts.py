@@ -49,9 +49,11 @@ from tenstack.kinematics.clearance import (
 from tenstack.model.stack import segment_names
 from tenstack.statics.model import FloatArray, StackModel, local_vertex
 
-#: Constraint values below -FEASIBLE_RTOL x size are violations (a pose is infeasible).
+#: Constraint values below -FEASIBLE_RTOL x size are violations (a pose is infeasible);
+#: an angle past its stop by more than FEASIBLE_RTOL rad (angles need no scale).
 FEASIBLE_RTOL = 1e-9
-#: A constraint becomes active in a solve once violated by more than this x size.
+#: A constraint becomes active in a solve once violated by more than this x size
+#: (a stop: by this in rad).
 ACTIVATE_RTOL = 1e-11
 
 
@@ -266,7 +268,8 @@ def feasibility(m: StackModel, a: FloatArray) -> Feasibility:
         return Feasibility(False, float("nan"))
     tol = FEASIBLE_RTOL * m.size
     low = smallest_gap(m.separation, a) - m.clearance
-    ok = bool(np.all(np.abs(a) <= m.stops + tol)) and \
+    # an angle's tolerance is in radians, a gap's scales with the design
+    ok = bool(np.all(np.abs(a) <= m.stops + FEASIBLE_RTOL)) and \
         smallest_gap(m.checks, a) >= m.clearance - tol
     return Feasibility(ok, low)
 
