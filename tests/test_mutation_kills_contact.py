@@ -352,3 +352,14 @@ def test_a_pose_past_its_stop_is_infeasible_at_every_scale(scale):
         a = np.array([0.1, 0.1, m.stops[2] + past])
         assert feasibility(m, a).feasible is ok
         assert feasible_here(m, a) is ok
+
+
+def test_a_held_stop_is_not_checked_and_the_other_stops_are():
+    """feasible_here with C's stop held (a descent keeps it and restores it): C past
+    its stop passes, but A past its own does not."""
+    m = model(_stack(LATCH))
+    held = (Stop(2, 1),)
+    a = np.array([0.1, 0.1, m.stops[2] + 1e-3])
+    assert feasible_here(m, a, held) and not feasible_here(m, a)
+    a[0] = m.stops[0] + 1e-3
+    assert not feasible_here(m, a, held)
