@@ -690,3 +690,57 @@ def test_length_starts_step_along_the_motions_that_keep_the_cable_lengths(n, far
         np.testing.assert_allclose(drho @ basis.T, 0.0, atol=1e-12)
     if far:
         np.testing.assert_array_equal(starts[-1], np.zeros(n))
+
+
+class _Matrices:
+    """A state reduced to what :func:`tenstack.statics.stability.stability` reads: the
+    active constraints' gradients (none), the symmetric matrix of Hill's test, the
+    Jacobian (None: a gradient system) and the tensions that scale the tolerance."""
+
+    def __init__(self, hessian: np.ndarray, jacobian: np.ndarray | None):
+        self.lam = np.array([0.3, 0.1])
+        self._h, self._j = hessian, jacobian
+
+    def rows(self) -> np.ndarray:
+        return np.zeros((0, self._h.shape[0]))
+
+    def hessian(self) -> np.ndarray:
+        return self._h
+
+    def jacobian(self) -> np.ndarray | None:
+        return self._j
+
+
+def test_an_eigenvalue_exactly_at_the_tolerance_counts_as_zero():
+    """The stability module's contract: an eigenvalue *at* or below the tolerance counts
+    as zero, for Hill's test and for the reduced Jacobian's real parts alike; the verdict
+    carries the eigenvalue it rests on, and the real part where it was needed."""
+    from tenstack.statics.stability import DAMPED, UNSTABLE, stability, tolerance
+
+    m = model(Stack.regular(SKEW, 3))
+    tol = tolerance(m, np.array([0.3, 0.1]))
+    at = np.array([[tol]])
+    plain = stability(m, _Matrices(at, None))  # type: ignore[arg-type]
+    assert plain.stable is False and plain.min_eigenvalue == tol and plain.hill is True
+    assert math.isnan(plain.min_real)
+    both = stability(m, _Matrices(at, at))  # type: ignore[arg-type]
+    assert both.stable is False and both.label == UNSTABLE
+    assert both.min_eigenvalue == tol and both.hill is False and both.min_real == tol
+    damped = stability(m, _Matrices(at, np.array([[2.0 * tol]])))  # type: ignore[arg-type]
+    assert damped.stable is True and damped.label == DAMPED and damped.hill is False
+    assert damped.min_eigenvalue == tol and damped.min_real == 2.0 * tol
+    just_above = stability(m, _Matrices(np.array([[2.0 * tol]]), at))  # type: ignore[arg-type]
+    assert just_above.stable is True and just_above.hill is True
+    assert just_above.min_eigenvalue == 2.0 * tol and math.isnan(just_above.min_real)
+
+
+def test_the_smallest_real_part_of_one_free_motion_is_its_eigenvalue():
+    """With one free motion left the reduced Jacobian is 1 x 1: its one eigenvalue is the
+    slowest return rate (NaN only where no free motion is left, or for a gradient state)."""
+    from tenstack.statics.stability import smallest_real_part
+
+    one = _Matrices(np.array([[1.5]]), np.array([[-0.25]]))
+    assert smallest_real_part(one) == -0.25  # type: ignore[arg-type]
+    none = _Matrices(np.zeros((0, 0)), np.zeros((0, 0)))
+    assert math.isnan(smallest_real_part(none))  # type: ignore[arg-type]
+    assert math.isnan(smallest_real_part(_Matrices(np.array([[1.0]]), None)))  # type: ignore[arg-type]
