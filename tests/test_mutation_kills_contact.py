@@ -102,14 +102,18 @@ def test_a_contact_equilibrium_is_scale_free(scale):
 
 class Rounds:
     """newton_contact as solve_contact calls it, each call's cables and contacts
-    recorded (the real Newton runs; ``start`` replaces the pose it is started from)."""
+    recorded (the real Newton runs; ``start`` replaces the pose it is started from;
+    call number ``fail_at``, counted from 1, fails without running)."""
 
-    def __init__(self, monkeypatch: pytest.MonkeyPatch, start: np.ndarray | None = None):
+    def __init__(self, monkeypatch: pytest.MonkeyPatch, start: np.ndarray | None = None,
+                 fail_at: int | None = None):
         self.calls: list[tuple[tuple[int, ...], tuple[tuple[object, ...], ...]]] = []
         real = contact_newton.newton_contact
 
         def spy(m, a, lam, act, *rest, **kw):
             self.calls.append((tuple(act), tuple(c.key for c in rest[2])))
+            if len(self.calls) == fail_at:
+                return Failure(Reason.NOT_CONVERGED, "Newton did not converge")
             return real(m, a if start is None else start, lam, act, *rest, **kw)
 
         monkeypatch.setattr(contact_newton, "newton_contact", spy)
@@ -307,20 +311,11 @@ def test_a_failed_solve_with_a_set_already_tried_is_returned(monkeypatch):
     stack, alphas, load, lengths = _loaded()
     m = model(stack)
     cmd = lengths + np.array([-0.01, 0.01])
-    real = contact_newton.newton_contact
-    calls: list[tuple[int, ...]] = []
-
-    def second_fails(mm, a, lam, act, *rest, **kw):
-        calls.append(tuple(act))
-        if len(calls) == 2:
-            return Failure(Reason.NOT_CONVERGED, "Newton did not converge")
-        return real(mm, a, lam, act, *rest, **kw)
-
-    monkeypatch.setattr(contact_newton, "newton_contact", second_fails)
+    rounds = Rounds(monkeypatch, fail_at=2)
     res = solve_contact(m, alphas + 0.01, alphas, np.array([0.3, 0.3]), (0, 1), cmd, load,
                         (), NONE, True)
     assert isinstance(res, Failure) and res.reason is Reason.NOT_CONVERGED
-    assert calls == [(0, 1), (0,)]
+    assert rounds.cables == [(0, 1), (0,)]
 
 
 def test_bodies_through_each_other_with_no_feature_to_hold_them_is_a_failure(monkeypatch):

@@ -38,14 +38,10 @@ def feasible_here(m: StackModel, a: FloatArray, held: tuple[Constraint, ...] = (
     """No stop crossed and no gap between bodies of different segments below c (to the
     activation tolerance): a solve that ignored contacts may keep its result. The
     ``held`` contacts are not checked (a descent keeps them and restores them)."""
-    tol = ACTIVATE_RTOL * m.size
-    over = np.abs(a) - m.stops
-    for c in held:
-        if isinstance(c, Stop):
-            over[c.segment] = -np.inf
     # an angle's tolerance is in radians, a gap's scales with the design
-    if float(np.max(over)) > ACTIVATE_RTOL:
+    if stops_crossed(m, a, held, ACTIVATE_RTOL):
         return False
+    tol = ACTIVATE_RTOL * m.size
     skip = np.array(sorted({c.feature.pair for c in held if isinstance(c, Touch)}), np.int64)
     return smallest_gap(m.checks, a, skip) >= m.clearance - tol
 
