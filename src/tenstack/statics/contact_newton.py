@@ -16,7 +16,6 @@ from tenstack.kinematics.clearance import feature_valid, smallest_gap, touching
 from tenstack.statics.contacts import (
     ACTIVATE_RTOL,
     Constraint,
-    Stop,
     Touch,
     evaluate_constraints,
     stops_crossed,
