@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 
 from tenstack import statics
-from tenstack.kinematics.clearance import smallest_gap
+from tenstack.kinematics.clearance import Feature, feature_valid, smallest_gap
 from tenstack.model.segment import Segment
 from tenstack.model.stack import Stack
 from tenstack.statics import contact_newton
 from tenstack.statics.contact_newton import feasible_here, newton_contact, solve_contact
-from tenstack.statics.contacts import Stop, feasibility
+from tenstack.statics.contacts import Stop, Touch, feasibility
 from tenstack.statics.failures import Failure, Reason
 from tenstack.statics.model import evaluate, load_vector, model
 from tenstack.statics.solvers import State
@@ -358,3 +358,58 @@ def test_a_held_stop_is_not_checked_and_the_other_stops_are():
     assert feasible_here(m, a, held) and not feasible_here(m, a)
     a[0] = m.stops[0] + 1e-3
     assert not feasible_here(m, a, held)
+
+
+def test_a_vertex_that_slides_past_its_edge_end_touches_that_end():
+    """The unit stack with clearance 0.02 curled by T = 0.2537 until its tip plate comes
+    back to the base: the base eyelet A.a1 touches the tip plate's edge C.d1-C.d2, and
+    the solution slides it past C.d1. The contact becomes the vertex-vertex one with
+    C.d1 (the clearance keeps their distance differentiable), and with the second touch
+    it brings, the solve ends feasible, every contact's foot on its feature, its forces
+    >= 0 and Newton's residual met."""
+    stack = Stack.regular(Segment(1.0, 1.0, 1.0, 1.0, 1.0), 3, clearance=0.02)
+    m = model(stack)
+    names = m.bodies.vertices
+    assert (names[0], names[16], names[17]) == ("A.a1", "C.d1", "C.d2")
+    tau = np.array([0.25370041719262765, 0.0])
+    a0 = np.array([1.0495332654173808, 1.0425913820930308, 1.0495327483643373])
+    ref = np.array([1.0494849232260577, 1.0425574130767243, 1.0494854423280044])
+    on_edge = Touch(Feature(3, 0, 16, 17, 1))
+    res = solve_contact(m, a0, ref, tau, (), tau, np.zeros(3), (on_edge,),
+                        np.array([0.00093884758247416]), False, maxit=12)
+    assert isinstance(res, State)
+    assert Touch(Feature(3, 0, 16)) in res.contacts and on_edge not in res.contacts
+    P = m.bodies.positions(res.a)
+    for c in res.contacts:
+        assert isinstance(c, Touch) and feature_valid(c.feature, P) == c.feature
+    assert np.all(res.mu >= 0) and feasible_here(m, res.a, res.contacts)
+    again = newton_contact(m, res.a, tau, (), tau, np.zeros(3), res.contacts, res.mu, False)
+    assert isinstance(again, State) and np.abs(again.a - res.a).max() <= 1e-12
+
+
+def test_a_taut_cable_within_its_tolerance_below_zero_stays_taut_reported_at_zero(
+        monkeypatch):
+    """Length control, both cables taut: a tension below zero by less than 1e-12 of the
+    scale (stiffness x size + |tensions| + |forces|) is round-off, not a push: the cable
+    stays taut and its tension is reported as 0, never negative. (Newton's answer is
+    moved there by hand: no length command reliably puts a tension in that band, it
+    moves by ~3e-12 per ulp of the command.)"""
+    stack, alphas, load, lengths = _loaded()
+    m = model(stack)
+    cmd = lengths - np.array([0.02, 0.01])
+    both = newton_contact(m, alphas, np.array([0.3, 0.3]), (0, 1), cmd, load, (), NONE, True)
+    assert isinstance(both, State) and both.active == (0, 1) and np.all(both.lam > 0.05)
+    lt = 1e-12 * (m.stiffness * m.size + float(both.lam[0]))
+    pushed = np.array([both.lam[0], -0.99 * lt])
+    real = contact_newton.newton_contact
+    calls = []
+
+    def round_off(*args, **kw):
+        calls.append(args[3])
+        res = real(*args, **kw)
+        return replace(res, lam=pushed.copy()) if len(calls) == 1 else res
+
+    monkeypatch.setattr(contact_newton, "newton_contact", round_off)
+    res = solve_contact(m, both.a, alphas, both.lam, (0, 1), cmd, load, (), NONE, True)
+    assert isinstance(res, State) and res.active == (0, 1) and calls == [(0, 1)]
+    assert res.lam[0] == both.lam[0] and res.lam[1] == 0.0
