@@ -413,3 +413,36 @@ def test_a_taut_cable_within_its_tolerance_below_zero_stays_taut_reported_at_zer
     res = solve_contact(m, both.a, alphas, both.lam, (0, 1), cmd, load, (), NONE, True)
     assert isinstance(res, State) and res.active == (0, 1) and calls == [(0, 1)]
     assert res.lam[0] == both.lam[0] and res.lam[1] == 0.0
+
+
+@pytest.mark.parametrize("scale", [1.0, 1000.0])
+def test_feasible_here_lets_a_gap_short_of_the_clearance_by_its_tolerance_pass(
+        scale, monkeypatch):
+    """The gap check of feasible_here: a gap at most ACTIVATE_RTOL x size short of the
+    clearance is touching (feasible), one further short passes through; the tolerance
+    scales with the design. The pairs of held touches are not checked (passed on as
+    skipped, sorted, once each)."""
+    from tenstack.statics.contacts import ACTIVATE_RTOL
+
+    stack = Stack.regular(Segment(*(scale * d for d in LATCH)), 3, clearance=0.02 * scale)
+    m = model(stack)
+    tol = ACTIVATE_RTOL * m.size
+    gap = {"value": 0.0}
+    skipped = []
+
+    def fake_gap(checks, a, skip=None):
+        skipped.append(None if skip is None else skip.tolist())
+        return gap["value"]
+
+    monkeypatch.setattr(contact_newton, "smallest_gap", fake_gap)
+    a = np.array([0.1, 0.2, 0.3])
+    for value, ok in ((m.clearance - tol, True), (m.clearance - 0.5 * tol, True),
+                      (m.clearance, True), (m.clearance - 2.0 * tol, False),
+                      (m.clearance - 3e-11 * m.size, False)):
+        gap["value"] = value
+        assert feasible_here(m, a) is ok, (value - m.clearance) / tol
+    held = (Touch(Feature(5, 0, 16, 17, 1)), Touch(Feature(2, 3, 9, 10, -1)),
+            Touch(Feature(5, 1, 16, 17, 1)), Stop(0, 1))
+    gap["value"] = m.clearance
+    assert feasible_here(m, a, held)
+    assert skipped[-1] == [2, 5] and skipped[0] == []
