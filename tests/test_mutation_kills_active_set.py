@@ -1,0 +1,198 @@
+"""Tests that kill mutants of solve_active_set (statics/solvers.py, ``tools/mutation.sh statics``).
+
+Length control runs solve_active_set first where no contact is held and falls back
+to solve_contact (statics/contact_newton.py) where it fails or its pose is
+infeasible, so a mutant that only makes it fail passes every test of what length
+control finds: these call it directly. A spy records the taut sets Newton is
+started with (the real newton_kkt runs); the equilibrium of the same command from
+rest is the independent answer.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from tenstack import statics
+from tenstack.statics import solvers
+from tenstack.statics.failures import Failure, Reason
+from tenstack.statics.model import model
+from tenstack.statics.solvers import State, newton_kkt, solve_active_set
+from test_mutation_kills_contact import _loaded
+
+CYCLES = "active set cycles (degenerate command)"
+
+
+class Sets:
+    """newton_kkt as solve_active_set calls it, the taut set of every call recorded;
+    ``answer`` (if given) replaces the result of call k with answer(k, result)."""
+
+    def __init__(self, monkeypatch: pytest.MonkeyPatch, answer=None):
+        self.cables: list[tuple[int, ...]] = []
+        real = solvers.newton_kkt
+
+        def spy(m, a, lam, act, *rest, **kw):
+            self.cables.append(tuple(act))
+            res = real(m, a, lam, act, *rest, **kw)
+            return res if answer is None else answer(len(self.cables), res)
+
+        monkeypatch.setattr(solvers, "newton_kkt", spy)
+
+
+def test_of_two_pushing_cables_the_one_that_pushes_hardest_goes_slack(monkeypatch):
+    """Both taut at lengths (-0.01, +0.01) off the loaded pose's: Newton gives tensions
+    -3.78 and -3.89; the right one goes slack, and the left one alone holds the pose
+    equilibrium(lengths=...) finds from rest."""
+    stack, alphas, load, lengths = _loaded()
+    m = model(stack)
+    cmd = lengths + np.array([-0.01, 0.01])
+    sets = Sets(monkeypatch)
+    res = solve_active_set(m, alphas + 0.01, np.array([0.3, 0.3]), (1, 0), cmd, load)
+    assert sets.cables == [(0, 1), (0,)]
+    eq = statics.equilibrium(stack, lengths=cmd, tip_moment=0.1)
+    assert isinstance(res, State) and res.active == (0,) and res.lam[1] == 0.0
+    assert eq.success and np.abs(res.a - eq.alphas).max() <= 1e-12
+    assert res.lam[0] == pytest.approx(eq.tensions[0], rel=1e-9)
+
+
+def test_of_two_stretched_cables_the_one_stretched_most_goes_taut_first(monkeypatch):
+    """Both slack, commanded 0.05 and 0.02 shorter than at the loaded pose: the left
+    one (stretched most) goes taut first, then the right one; the pose is the
+    equilibrium's."""
+    stack, alphas, load, lengths = _loaded()
+    m = model(stack)
+    cmd = lengths - np.array([0.05, 0.02])
+    sets = Sets(monkeypatch)
+    res = solve_active_set(m, alphas + 0.01, np.zeros(2), (), cmd, load)
+    assert sets.cables == [(), (0,), (0, 1)]
+    eq = statics.equilibrium(stack, lengths=cmd, tip_moment=0.1)
+    assert isinstance(res, State) and res.active == (0, 1)
+    assert eq.success and np.abs(res.a - eq.alphas).max() <= 1e-12
+
+
+def test_the_right_cable_stretched_most_goes_taut_first(monkeypatch):
+    """The mirror of the above (0.02 and 0.05): the right one first, so the pick is by
+    how far a cable is stretched, not by its index or its length."""
+    stack, alphas, load, lengths = _loaded()
+    m = model(stack)
+    sets = Sets(monkeypatch)
+    solve_active_set(m, alphas + 0.01, np.zeros(2), (), lengths - np.array([0.02, 0.05]),
+                     load)
+    assert sets.cables[:2] == [(), (1,)]
+
+
+@pytest.mark.parametrize(("start", "tried"), [((), [(), (0,), (0, 1)]),
+                                              ((1,), [(1,), (0, 1)])])
+def test_a_failed_newton_is_tried_again_with_the_next_cable_taut(monkeypatch, start, tried):
+    """Newton out of iterations (maxit 1): with no cable taut it is tried with the left
+    one, then both, and then its failure is returned; from the right one alone, with
+    both."""
+    stack, alphas, load, lengths = _loaded()
+    m = model(stack)
+    sets = Sets(monkeypatch)
+    res = solve_active_set(m, alphas + 0.01, np.zeros(2), start, lengths - 0.05, load,
+                           maxit=1)
+    assert isinstance(res, Failure) and res.reason is Reason.NOT_CONVERGED
+    assert res.message == "Newton did not converge"
+    assert sets.cables == tried
+
+
+def test_a_failed_newton_with_the_next_set_tried_already_is_returned(monkeypatch):
+    """Both taut push the right one slack; if Newton then fails with the left one alone,
+    both taut was tried already: that failure is returned."""
+    stack, alphas, load, lengths = _loaded()
+    m = model(stack)
+    cmd = lengths + np.array([-0.01, 0.01])
+    failed = Failure(Reason.NOT_CONVERGED, "Newton did not converge")
+    sets = Sets(monkeypatch, lambda k, res: failed if k == 2 else res)
+    res = solve_active_set(m, alphas + 0.01, np.array([0.3, 0.3]), (0, 1), cmd, load)
+    assert res is failed and sets.cables == [(0, 1), (0,)]
+
+
+@pytest.mark.parametrize("short", [1e-10, 2e-9])
+def test_a_cable_stretched_within_the_length_tolerance_stays_slack(monkeypatch, short):
+    """Both slack, each commanded ``short`` shorter than at the loaded pose: within the
+    tolerance (1e-10 x the size, 7.8e-10 here) a cable stays slack (one Newton, the
+    loaded pose); beyond it, both go taut."""
+    stack, alphas, load, lengths = _loaded()
+    m = model(stack)
+    sets = Sets(monkeypatch)
+    res = solve_active_set(m, alphas + 0.01, np.zeros(2), (), lengths - short, load)
+    assert isinstance(res, State)
+    if short < 1e-10 * m.size:
+        assert sets.cables == [()] and res.active == () and np.all(res.lam == 0.0)
+        assert np.abs(res.a - alphas).max() <= 1e-12
+    else:
+        assert res.active == (0, 1) and sets.cables[-1] == (0, 1)
+
+
+def test_cables_at_their_lengths_with_no_tension_stay_taut():
+    """Commanded the lengths of the loaded pose both are slack in, both taut: zero
+    tension to round-off is no push, reported as 0 or more; the pose that pose."""
+    stack, alphas, load, lengths = _loaded()
+    m = model(stack)
+    res = solve_active_set(m, alphas + 0.01, np.array([0.3, 0.3]), (0, 1), lengths, load)
+    assert isinstance(res, State) and res.active == (0, 1)
+    assert np.all(res.lam >= 0) and res.lam.max() <= 1e-11
+    assert np.abs(res.a - alphas).max() <= 1e-12
+
+
+@pytest.mark.parametrize("scale", [1.0, 1000.0])
+def test_a_taut_tension_within_its_tolerance_below_zero_is_reported_at_zero(
+        monkeypatch, scale):
+    """Both taut: a tension below zero by 0.99 of 1e-12 x (stiffness x size + |tensions|)
+    is round-off, not a push: the cable stays taut, its tension reported as 0 (Newton's
+    answer is moved there by hand; x1000 the tolerance grows with the tensions)."""
+    stack, alphas, load, lengths = _loaded()
+    m = model(stack)
+    cmd = lengths - np.array([0.02, 0.01])
+    both = newton_kkt(m, alphas, np.array([0.3, 0.3]), (0, 1), cmd, load)
+    assert isinstance(both, State) and np.all(both.lam > 0.05)
+    big = scale * float(both.lam[0])
+    pushed = np.array([big, -0.99e-12 * (m.stiffness * m.size + big)])
+    sets = Sets(monkeypatch, lambda k, res: replace(res, lam=pushed.copy()))
+    res = solve_active_set(m, both.a, both.lam, (0, 1), cmd, load)
+    assert isinstance(res, State) and sets.cables == [(0, 1)] and res.active == (0, 1)
+    assert res.lam[0] == big and res.lam[1] == 0.0
+
+
+def test_a_set_that_comes_back_is_a_cycle(monkeypatch):
+    """Both taut, the right one pushing: it goes slack; alone, the left one leaves the
+    right one stretched, so it goes taut again -- the set tried first: a cycle."""
+    stack, alphas, load, lengths = _loaded()
+    m = model(stack)
+    cmd = lengths - np.array([0.02, 0.01])
+
+    def contradict(k, res):
+        if k == 1:
+            return replace(res, lam=np.array([1.0, -1.0]))
+        stretched = res.ev.lengths.copy()
+        stretched[1] = cmd[1] + 1.0
+        return replace(res, ev=replace(res.ev, lengths=stretched))
+
+    sets = Sets(monkeypatch, contradict)
+    res = solve_active_set(m, alphas, np.array([0.3, 0.3]), (0, 1), cmd, load)
+    assert isinstance(res, Failure) and res.reason is Reason.DEGENERATE
+    assert res.message == CYCLES and sets.cables == [(0, 1), (0,)]
+
+
+def test_the_loop_gives_up_after_its_rounds(monkeypatch):
+    """Every round asks for another set (never one tried): with ACTIVE_SET_ROUNDS = 2
+    the loop stops after two Newton solves and says that no set was consistent."""
+    stack, alphas, load, lengths = _loaded()
+    m = model(stack)
+    cmd = lengths - np.array([0.02, 0.01])
+
+    def stretched(k, res):
+        longer = res.ev.lengths.copy()
+        longer[:] = cmd + 1.0
+        return replace(res, ev=replace(res.ev, lengths=longer))
+
+    sets = Sets(monkeypatch, stretched)
+    monkeypatch.setattr(solvers, "ACTIVE_SET_ROUNDS", 2)
+    res = solve_active_set(m, alphas, np.zeros(2), (), cmd, load)
+    assert isinstance(res, Failure) and res.reason is Reason.DEGENERATE
+    assert res.message == "no consistent set of taut cables"
+    assert len(sets.cables) == 2 and sets.cables[0] == ()
