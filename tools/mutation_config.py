@@ -25,7 +25,7 @@ STATICS = {
                     "src/tenstack/statics/stability.py"],
     "tests": ["tests/test_mutation_kills_statics.py", "tests/test_mutation_kills_equilibria.py",
               "tests/test_mutation_kills_loads.py", "tests/test_mutation_kills_contact.py",
-              "tests/test_mutation_kills_active_set.py",
+              "tests/test_mutation_kills_solvers.py",
               "tests/test_statics.py", "tests/test_statics_length.py",
               "tests/test_audit_statics.py", "tests/test_statics_contact.py"],
     # 6-17 s each with the plain-Python kernel, and about trajectories, contact

@@ -1,11 +1,12 @@
-"""Tests that kill mutants of solve_active_set (statics/solvers.py, ``tools/mutation.sh statics``).
+"""Tests that kill mutants of statics/solvers.py (``tools/mutation.sh statics``).
 
 Length control runs solve_active_set first where no contact is held and falls back
 to solve_contact (statics/contact_newton.py) where it fails or its pose is
 infeasible, so a mutant that only makes it fail passes every test of what length
 control finds: these call it directly. A spy records the taut sets Newton is
 started with (the real newton_kkt runs); the equilibrium of the same command from
-rest is the independent answer.
+rest is the independent answer. The Newton solves' own contracts follow (what
+they start from, what they return, where they refuse).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from tenstack import statics
 from tenstack.statics import solvers
 from tenstack.statics.failures import Failure, Reason
 from tenstack.statics.model import model
-from tenstack.statics.solvers import State, newton_kkt, solve_active_set
+from tenstack.statics.solvers import State, newton_kkt, newton_tension, solve_active_set
 from test_mutation_kills_contact import _loaded
 
 CYCLES = "active set cycles (degenerate command)"
@@ -196,3 +197,62 @@ def test_the_loop_gives_up_after_its_rounds(monkeypatch):
     assert isinstance(res, Failure) and res.reason is Reason.DEGENERATE
     assert res.message == "no consistent set of taut cables"
     assert len(sets.cables) == 2 and sets.cables[0] == ()
+
+
+def test_length_newton_started_on_its_solution_returns_it_with_its_taut_set():
+    """Started on the solution (pose and tensions), newton_kkt takes no step: one
+    iteration is enough (a start that lost the taut cables' tensions needs more), and
+    the state it returns holds the taut set it was given."""
+    stack, alphas, load, lengths = _loaded()
+    m = model(stack)
+    cmd = lengths - np.array([0.02, 0.01])
+    both = newton_kkt(m, alphas, np.array([0.3, 0.3]), (0, 1), cmd, load)
+    assert isinstance(both, State) and both.active == (0, 1)
+    again = newton_kkt(m, both.a, both.lam, (0, 1), cmd, load, maxit=1)
+    assert isinstance(again, State) and again.active == (0, 1)
+    assert np.array_equal(again.a, both.a) and np.array_equal(again.lam, both.lam)
+    left = newton_kkt(m, both.a, np.array([5.0, 7.0]), (0,), cmd + np.array([0.0, 1.0]),
+                      load, maxit=40)
+    assert isinstance(left, State) and left.active == (0,) and left.lam[1] == 0.0
+
+
+@pytest.mark.parametrize("scale", [1.0, 1000.0])
+def test_length_newton_meets_its_length_tolerance_at_every_scale(scale):
+    """The lengths' tolerance is 1e-13 x the size: at x1000 the lengths' round-off
+    (~1e-13) is far above 1e-13 / size, and Newton still converges, to the pose of
+    x1 with the tensions x1000 (stiffness 1 at every size: energies scale as l^2)."""
+    from tenstack.model.segment import Segment
+    from tenstack.model.stack import Stack
+
+    stack = Stack.regular(Segment(*(scale * d for d in (0.2, 1.0, 0.2, 1.0, 0.8))), 3)
+    m = model(stack)
+    zero = np.zeros(3)
+    home = newton_kkt(m, zero, np.zeros(2), (), np.full(2, 1e9), zero)
+    assert isinstance(home, State)
+    cmd = home.ev.lengths - scale * np.array([0.05, 0.0])
+    res = newton_kkt(m, np.array([0.1, 0.1, 0.1]), np.array([0.3, 0.0]) * scale, (0,), cmd,
+                     zero, maxit=40)
+    assert isinstance(res, State)
+    assert abs(res.ev.lengths[0] - cmd[0]) <= 1e-13 * m.size
+    ref = newton_kkt(model(Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3)),
+                     np.array([0.1, 0.1, 0.1]), np.array([0.3, 0.0]), (0,),
+                     cmd / scale, zero, maxit=40)
+    assert isinstance(ref, State)
+    np.testing.assert_allclose(res.a, ref.a, atol=1e-10)
+    assert res.lam[0] == pytest.approx(scale * ref.lam[0], rel=1e-9)
+
+
+def test_the_newton_solves_refuse_a_pose_with_a_zero_length_piece():
+    """The unit design's stop, 1.1468, is where d1 lies on a1 (the paper's root): a
+    cable piece has zero length and rho' is singular. Both Newton solves refuse it and
+    say where."""
+    from tenstack.model.segment import Segment
+    from tenstack.model.stack import Stack
+
+    m = model(Stack.regular(Segment(1.0, 1.0, 1.0, 1.0, 1.0), 3))
+    on = np.array([0.0, 0.0, m.stops[2]])
+    want = "zero-length cable piece (loop 1 of segment C): rho' is singular there"
+    for res in (newton_tension(m, on, np.array([0.2, 0.0]), np.zeros(3)),
+                newton_kkt(m, on, np.zeros(2), (), np.full(2, 1e9), np.zeros(3))):
+        assert isinstance(res, Failure) and res.reason is Reason.ZERO_LENGTH
+        assert res.message == want
