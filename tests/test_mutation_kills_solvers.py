@@ -256,3 +256,36 @@ def test_the_newton_solves_refuse_a_pose_with_a_zero_length_piece():
                 newton_kkt(m, on, np.zeros(2), (), np.full(2, 1e9), np.zeros(3))):
         assert isinstance(res, Failure) and res.reason is Reason.ZERO_LENGTH
         assert res.message == want
+
+
+def test_slsqps_answer_is_finished_from_the_taut_set_and_tensions_it_implies(monkeypatch):
+    """minimise_length finishes SLSQP's answer by the active-set Newton started from the
+    cables taut there and the least-squares multipliers of stationarity (kkt_guess):
+    SLSQP meets its optimum to ~1e-7, so that start is the answer's set and within 1e-5
+    of its tension, and the finish is the equilibrium from rest."""
+    from tenstack.model.segment import Segment
+    from tenstack.model.springs import Springs
+    from tenstack.model.stack import Stack
+    from tenstack.statics.solvers import minimise_length
+
+    stack = Stack.regular(Segment(0.6, 0.25, 0.7, 1.0, 0.5), 3,
+                          springs=Springs(free_length_ratio=0.8))
+    m = model(stack)
+    zero = np.zeros(3)
+    home = newton_kkt(m, zero, np.zeros(2), (), np.full(2, 1e9), zero)
+    assert isinstance(home, State)
+    cmd = home.ev.lengths + np.array([-0.3, 1.0])
+    starts = []
+    real = solvers.solve_active_set
+
+    def spy(mm, x, lam, act, *rest, **kw):
+        starts.append((tuple(act), lam.copy()))
+        return real(mm, x, lam, act, *rest, **kw)
+
+    monkeypatch.setattr(solvers, "solve_active_set", spy)
+    res = minimise_length(m, np.zeros(3), cmd, zero)
+    assert isinstance(res, State) and res.active == (0,) and res.lam[0] > 0.01
+    assert len(starts) == 1 and starts[0][0] == (0,)
+    assert starts[0][1][0] == pytest.approx(res.lam[0], abs=1e-5) and starts[0][1][1] == 0.0
+    eq = statics.equilibrium(stack, lengths=cmd)
+    assert eq.success and np.abs(eq.alphas - res.a).max() <= 1e-9
