@@ -289,3 +289,22 @@ def test_slsqps_answer_is_finished_from_the_taut_set_and_tensions_it_implies(mon
     assert starts[0][1][0] == pytest.approx(res.lam[0], abs=1e-5) and starts[0][1][1] == 0.0
     eq = statics.equilibrium(stack, lengths=cmd)
     assert eq.success and np.abs(eq.alphas - res.a).max() <= 1e-9
+
+
+@pytest.mark.parametrize(("tol", "accepted"), [(1e-17, True), (1e-24, False)])
+def test_a_tension_newton_stalled_at_round_off_is_accepted_only_near_its_tolerance(
+        monkeypatch, tol, accepted):
+    """Where the gradient cannot get below the tolerance (here made smaller than its
+    round-off, ~1e-16), a Newton step below 1e-15 is a stall at rounding level: the pose
+    is accepted if the gradient is within 1000 x the tolerance, not otherwise."""
+    stack, alphas, load, _ = _loaded()
+    m = model(stack)
+    tau = np.zeros(2)
+    monkeypatch.setattr(solvers, "gradient_tolerance", lambda *args: tol)
+    res = newton_tension(m, alphas + 1e-3, tau, load)
+    if accepted:
+        assert isinstance(res, State) and res.active == ()
+        assert np.abs(res.a - alphas).max() <= 1e-12
+        assert 1e-17 < float(np.abs(res.ev.grad).max()) <= 1e-14
+    else:
+        assert isinstance(res, Failure) and res.reason is Reason.NOT_CONVERGED
