@@ -303,8 +303,44 @@ def test_a_tension_newton_stalled_at_round_off_is_accepted_only_near_its_toleran
     monkeypatch.setattr(solvers, "gradient_tolerance", lambda *args: tol)
     res = newton_tension(m, alphas + 1e-3, tau, load)
     if accepted:
-        assert isinstance(res, State) and res.active == ()
+        assert isinstance(res, State) and res.active == () and res.lam is tau
         assert np.abs(res.a - alphas).max() <= 1e-12
         assert 1e-17 < float(np.abs(res.ev.grad).max()) <= 1e-14
     else:
         assert isinstance(res, Failure) and res.reason is Reason.NOT_CONVERGED
+
+
+@pytest.mark.parametrize("scale", [1.0, 1000.0, 1e6])
+def test_a_tension_newton_converges_at_every_scale(scale):
+    """The gradient's tolerance is 1e-13 of its natural scale, stiffness x size^2 for the
+    springs: x1000 and x1e6, unloaded, Newton still meets it (the gradient's round-off
+    grows like size^2 too) and lands on x1's pose. Springs k1 = 1, k2 = 3 bend the
+    unloaded stack, so only the springs set the scale."""
+    from tenstack.model.segment import Segment
+    from tenstack.model.springs import Springs
+    from tenstack.model.stack import Stack
+
+    def solve(k: float) -> State:
+        m = model(Stack.regular(Segment(*(k * d for d in (0.2, 1.0, 0.2, 1.0, 0.8))), 3,
+                                springs=Springs(1.0, 3.0)))
+        res = newton_tension(m, np.array([0.3, 0.3, 0.3]), np.zeros(2), np.zeros(3))
+        assert isinstance(res, State) and np.abs(res.a).min() > 0.05
+        return res
+
+    np.testing.assert_allclose(solve(scale).a, solve(1.0).a, atol=1e-10)
+
+
+def test_a_piece_shorter_than_1e_9_of_the_size_is_zero_length():
+    """zero_length's threshold is 1e-9 x the design's size (15 for the unit stack): a
+    piece of 1e-9 (1e-9 rad short of the unit design's stop, where d1 reaches a1) is
+    refused; one of 1e-6 is not."""
+    from tenstack.model.segment import Segment
+    from tenstack.model.stack import Stack
+    from tenstack.statics.model import evaluate
+    from tenstack.statics.solvers import zero_length
+
+    m = model(Stack.regular(Segment(1.0, 1.0, 1.0, 1.0, 1.0), 3))
+    for short, refused in ((1e-9, True), (1e-6, False)):
+        ev = evaluate(m, np.array([0.0, 0.0, m.stops[2] - short]), np.zeros(2), np.zeros(3))
+        assert 1e-10 * m.size < ev.rho.min() < 1e-9 * m.size or not refused
+        assert (zero_length(m, ev) is not None) is refused
