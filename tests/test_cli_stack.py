@@ -188,3 +188,25 @@ def test_design_file_segments_one_by_one(tmp_path, capsys):
     code, _, err = run(["stack", "equilibrium", "--design", str(f), "--tensions", "0", "0"],
                        capsys)
     assert code == 2 and "must equal" in err
+
+
+UNIT = ["--h1", "1", "--h2", "1", "--h3", "1", "--l1", "1", "--l2", "1"]
+
+
+@pytest.mark.parametrize(("command", "design", "given"), [
+    ("equilibrium", GOOD, ["--lengths", "1.0", "1.0"]),
+    ("load", GOOD, ["--lengths", "1.0", "1.0"]),
+    ("equilibrium", UNIT, ["--tensions", "0.3", "0", "--tip-force", "-0.3", "-0.1"])])
+def test_a_failed_equilibrium_prints_its_reason_not_an_internal_error(capsys, command,
+                                                                      design, given):
+    """A command with no equilibrium (lengths the cables cannot be reeled to; the unit
+    stack's fold at a weakly active contact) prints the last pose as not reached and the
+    reason, like the JSON's success/reason, and exits 0; it printed "zip() argument 2 is
+    shorter than argument 1" (a failed result has no spring flags) with exit status 2."""
+    code, out, err = run(["stack", command, *design, *given], capsys)
+    assert code == 0 and err == ""
+    assert "not reached, the last pose on the path" in out
+    assert "no equilibrium beyond s = " in out and "radius of curvature" in out
+    code, js, _ = run(["stack", "equilibrium", *design, *given, "--json"], capsys)
+    d = json.loads(js)
+    assert code == 0 and d["success"] is False and d["reason"].startswith("no equilibrium")

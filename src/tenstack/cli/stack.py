@@ -125,6 +125,8 @@ def _fmt(v: float) -> str:
 def _print_equilibrium(stack: Stack, eq: statics.Equilibrium, title: str,
                        u: Units = DIMENSIONLESS) -> None:
     m = statics.model(stack)
+    if not eq.success:
+        title = f"{title}: not reached, the last pose on the path (reason below)"
     rows = []
     for i, name in enumerate(segment_names(stack.n)):
         a = float(eq.alphas[i])
@@ -142,8 +144,8 @@ def _print_equilibrium(stack: Stack, eq: statics.Equilibrium, title: str,
         (_tip_label(u), ", ".join(_fmt(float(v)) for v in eq.tip)),
         (u.label("spring energy E", "energy"), _fmt(eq.energy)),
         (u.label("potential Pi", "energy"), _fmt(eq.potential)),
-        (u.label("radius of curvature", "length"), "inf (straight)" if d.get("radius") is None
-         else _fmt(d["radius"])),
+        (u.label("radius of curvature", "length"), "nan" if not eq.success
+         else "inf (straight)" if d.get("radius") is None else _fmt(d["radius"])),
         (u.label("smallest Hessian eigenvalue", "energy"), _fmt(eq.min_eigenvalue)),
         (u.label("residual |grad|", "energy"), _fmt(eq.residual)),
         ("feasible", str(eq.feasible)),
@@ -159,8 +161,9 @@ def _print_equilibrium(stack: Stack, eq: statics.Equilibrium, title: str,
                       f"{_fmt(snap.command[1])}"))
     for c in eq.contacts:
         lines.append((f"contact {c.bodies[0]} / {c.bodies[1]}", _contact_text(c)))
+    # a failed solve has no pose to flag springs at: its flags are empty
     short = [f"{side} {name}" for side, flags in zip(("left", "right"), eq.short_springs,
-                                                     strict=True)
+                                                     strict=True) if flags
              for name, f in zip(segment_names(stack.n), flags, strict=True) if f]
     if short:
         lines.append(("springs shorter than l0", ", ".join(short)))
