@@ -39,6 +39,22 @@ def test_a_cable_going_taut_under_friction_is_a_typed_failure():
     assert "\n" not in eq.reason
 
 
+def test_reeling_both_inextensible_cables_in_under_friction_says_why_it_fails():
+    """Both cables reeled in from rest (lengths 3.4, 3.45; 3.4507 at rest): the return
+    mapping makes eyelets stick one contradiction at a time until five sticking eyelets
+    and winches hold three joints. The failure says that (it said "singular Jacobian");
+    frictionless the same command has its equilibrium."""
+    stack = Stack.regular(Segment(0.2, 1.0, 0.2, 1.0, 0.8), 3)
+    assert statics.equilibrium(stack, lengths=(3.4, 3.45)).success
+    eq = statics.equilibrium(stack, lengths=(3.4, 3.45), cables=Cables(0.2))
+    assert not eq.success and "\n" not in eq.reason
+    assert eq.reason.endswith(
+        "no consistent eyelet state: the states tried contradict themselves and the last, "
+        "5 sticking eyelets, winches and contacts on 3 joints, over-constrains the stack "
+        "(its tensions statically indeterminate; compliant cables, a cable stiffness EA, "
+        "make them determinate)")
+
+
 def test_every_eyelet_event_starts_from_the_state_last_logged():
     """An eyelet's history is a chain: each event's ``before`` is the ``after`` of its
     previous one. The latching head loaded past its fold falls; its landing was settled

@@ -67,6 +67,13 @@ GOING_TAUT = ("a cable going taut under friction has no consistent eyelet state:
               "is slack and too long), sticking over-constrains the stack")
 
 
+#: Inextensible cables, the loop ending in more holding constraints than joints.
+LOCKED = ("no consistent eyelet state: the states tried contradict themselves and the "
+          "last, {k} sticking eyelets, winches and contacts on {n} joints, over-constrains "
+          "the stack (its tensions statically indeterminate; compliant cables, a cable "
+          "stiffness EA, make them determinate)")
+
+
 #: The loop's changes went round (:func:`settle` then changes one eyelet first).
 CYCLE = "eyelet states cycle (a degenerate command)"
 
@@ -222,6 +229,10 @@ def _settle(m: StackModel, ey: Eyelets, prev: FrictionState, a0: FloatArray, u: 
                         _taut_from_slack(ey, prev, u, j, start, held, lam)
                         taut_now[j] = untracked
                 continue
+            k = int(h.sum()) + len(cons)
+            if res.reason is Reason.SINGULAR_HESSIAN and not ey.compliance and k > n:
+                # the states reached over-constrain the stack: the model's physics
+                return Failure(res.reason, LOCKED.format(k=k, n=n))
             return res
         assert res.chain is not None
         a, lam, cons, mus = res.a, res.pieces.copy(), res.contacts, res.mu
