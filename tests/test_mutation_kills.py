@@ -350,3 +350,45 @@ def test_energy_results_to_dict_at_the_json_boundary():
     (lo, hi), = s.spring1
     assert s.to_dict() == {"limit": r.alpha_sing, "spring1": [[lo, hi]],
                            "spring2": [[-hi, -lo]]}
+
+
+def test_a_scale_factor_must_be_a_finite_positive_number():
+    seg = Segment(0.2, 1.0, 0.2, 1.0, 0.8)
+    assert seg.scaled(2.0).params == (0.4, 2.0, 0.4, 2.0, 1.6)
+    for bad in (0.0, -1.0, math.inf, math.nan):
+        with pytest.raises(ValueError, match=r"^scale factor must be finite and > 0, got "):
+            seg.scaled(bad)
+    with pytest.raises(ValueError, match=r"^scale factor must be a number, got 'x'$"):
+        seg.scaled("x")  # type: ignore[arg-type]
+
+
+def test_an_angle_given_as_text_is_a_value_error():
+    """Text where an angle goes is bad input (ValueError: the CLI's exit status 2), not a
+    TypeError from the arithmetic."""
+    seg = Segment(0.2, 1.0, 0.2, 1.0, 0.8)
+    for f in (seg.rho, seg.drho, seg.points, seg.rho_squared):
+        with pytest.raises(ValueError):
+            f("x")  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("alpha", [-0.7, 0.0, 0.4, np.array([-1.2, 0.3, 2.0])])
+def test_the_segments_methods_are_the_functions_of_its_lengths(alpha):
+    """Segment.points and Segment.rho_squared are eqs. 2-5 and rho^2 of the segment's
+    own lengths, loop 1 and the value itself by default, loop 2 and the derivatives on
+    request; an angle past the bound is refused."""
+    seg = Segment(0.2, 0.5, 0.1, 0.8, 0.6)
+    got, want = seg.points(alpha), ms.points(*seg.params, alpha)
+    assert got.keys() == want.keys()
+    for k in want:
+        np.testing.assert_array_equal(got[k], want[k])
+    np.testing.assert_array_equal(seg.rho_squared(alpha), ms.rho_squared(*seg.params, alpha))
+    np.testing.assert_allclose(seg.rho_squared(alpha), seg.rho(alpha) ** 2, rtol=1e-13)
+    for loop in (1, 2):
+        for order in (0, 1, 2):
+            np.testing.assert_array_equal(seg.rho_squared(alpha, loop, order),
+                                          ms.rho_squared(*seg.params, alpha, loop, order))
+    assert not np.array_equal(seg.rho_squared(0.4, 2), seg.rho_squared(0.4))
+    assert not np.array_equal(seg.rho_squared(0.4, 1, 1), seg.rho_squared(0.4))
+    for f in (seg.points, seg.rho_squared):
+        with pytest.raises(ValueError, match="alpha must be finite"):
+            f(2 * ms.MAX_ANGLE)
