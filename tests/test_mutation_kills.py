@@ -392,3 +392,13 @@ def test_the_segments_methods_are_the_functions_of_its_lengths(alpha):
     for f in (seg.points, seg.rho_squared):
         with pytest.raises(ValueError, match="alpha must be finite"):
             f(2 * ms.MAX_ANGLE)
+
+
+def test_a_loop_other_than_1_or_2_and_text_lengths_are_value_errors():
+    seg = Segment(0.2, 1.0, 0.2, 1.0, 0.8)
+    with pytest.raises(ValueError, match=r"^loop must be 1 or 2, got 3$"):
+        seg.rho_squared(0.1, 3)
+    with pytest.raises(ValueError):
+        ms.check_design("x", 1.0, 0.2, 1.0, 0.8)
+    with pytest.raises(ValueError, match=r"^l2 must be finite and > 0, got 0.0$"):
+        ms.check_design(np.array([0.2, 0.3]), 1.0, 0.2, 1.0, np.array([0.8, 0.0]))
