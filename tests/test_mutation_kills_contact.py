@@ -133,6 +133,15 @@ def _loaded() -> tuple[Stack, np.ndarray, np.ndarray, np.ndarray]:
     return stack, free.alphas, load, evaluate(model(stack), free.alphas, np.zeros(2), load).lengths
 
 
+def left_alone_holds(stack: Stack, res: object, cmd: np.ndarray) -> None:
+    """``res`` is the left cable alone taut, the right slack, at the pose and tension
+    equilibrium(lengths=cmd) reaches from rest under the tip moment 0.1 of _loaded."""
+    eq = statics.equilibrium(stack, lengths=cmd, tip_moment=0.1)
+    assert isinstance(res, State) and res.active == (0,) and res.lam[1] == 0.0
+    assert eq.success and np.abs(res.a - eq.alphas).max() <= 1e-12
+    assert res.lam[0] == pytest.approx(eq.tensions[0], rel=1e-9)
+
+
 def test_a_start_past_a_stop_whose_force_pulls_is_released_and_solved_free():
     """Started past C's stop, Newton lands on the stop and holds it with a pulling
     force; the stop released, Newton from the pose on it finds the free equilibrium
@@ -227,10 +236,7 @@ def test_of_two_pushing_cables_the_one_that_pushes_hardest_goes_slack_first(monk
     res = solve_contact(m, alphas + 0.01, alphas, np.array([0.3, 0.3]), (0, 1), cmd, load,
                         (), NONE, True)
     assert rounds.cables == [(0, 1), (0,)]
-    eq = statics.equilibrium(stack, lengths=cmd, tip_moment=0.1)
-    assert isinstance(res, State) and res.active == (0,) and res.lam[1] == 0.0
-    assert eq.success and np.abs(res.a - eq.alphas).max() <= 1e-12
-    assert res.lam[0] == pytest.approx(eq.tensions[0], rel=1e-9)
+    left_alone_holds(stack, res, cmd)
 
 
 def test_of_two_stretched_cables_the_one_stretched_most_is_made_taut_first(monkeypatch):

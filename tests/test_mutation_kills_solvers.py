@@ -21,7 +21,7 @@ from tenstack.statics import solvers
 from tenstack.statics.failures import Failure, Reason
 from tenstack.statics.model import model
 from tenstack.statics.solvers import State, newton_kkt, newton_tension, solve_active_set
-from test_mutation_kills_contact import _loaded
+from test_mutation_kills_contact import _loaded, left_alone_holds
 
 CYCLES = "active set cycles (degenerate command)"
 
@@ -52,10 +52,7 @@ def test_of_two_pushing_cables_the_one_that_pushes_hardest_goes_slack(monkeypatc
     sets = Sets(monkeypatch)
     res = solve_active_set(m, alphas + 0.01, np.array([0.3, 0.3]), (1, 0), cmd, load)
     assert sets.cables == [(0, 1), (0,)]
-    eq = statics.equilibrium(stack, lengths=cmd, tip_moment=0.1)
-    assert isinstance(res, State) and res.active == (0,) and res.lam[1] == 0.0
-    assert eq.success and np.abs(res.a - eq.alphas).max() <= 1e-12
-    assert res.lam[0] == pytest.approx(eq.tensions[0], rel=1e-9)
+    left_alone_holds(stack, res, cmd)
 
 
 def test_of_two_stretched_cables_the_one_stretched_most_goes_taut_first(monkeypatch):
